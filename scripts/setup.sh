@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian package LineRides-CPU needs. A no-op when all are present.
+# Usage: scripts/setup.sh            (run as root, or with sudo available)
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libode-dev libccd-dev libeigen3-dev          # physics (engine/) and linear algebra
+  libfastrtps-dev libfastcdr-dev fastddsgen    # DDS service (service/, idl/)
+  libyaml-cpp-dev                              # parameter, stunt and config files
+  libcli11-dev                                 # the umv command line
+  nlohmann-json3-dev                           # JSON reports and logs
+  libspdlog-dev libfmt-dev                     # logging and formatting
+  googletest libgtest-dev libgmock-dev         # tests
+  libbenchmark-dev                             # benchmarks
+  libmujoco-dev                                # MuJoCo: comparison benchmark only
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"
