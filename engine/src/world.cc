@@ -26,6 +26,19 @@ bool Finite3(const dReal* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// Sets a body's quaternion so that setting it again changes no bit. ODE normalises on
+// every set, and normalising a unit quaternion can move its last bit; iterating reaches a
+// fixed point, which Snapshot() stores and Restore() reproduces exactly.
+void SetCanonicalQuaternion(dBodyID body, const dReal* q_in) {
+  dQuaternion q = {q_in[0], q_in[1], q_in[2], q_in[3]};
+  for (int k = 0; k < 8; ++k) {
+    dBodySetQuaternion(body, q);
+    const dReal* now = dBodyGetQuaternion(body);
+    if (now[0] == q[0] && now[1] == q[1] && now[2] == q[2] && now[3] == q[3]) return;
+    for (int i = 0; i < 4; ++i) q[i] = now[i];
+  }
+}
+
 std::string Str(const Vec3& v) {
   std::ostringstream s;
   s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
@@ -78,7 +91,10 @@ struct World::Impl {
     dJointID id = nullptr;
     bool hinge = true;
     int body_a = -1;
+    bool motorized = false;  // torque sensing wanted: record the step's lever arm and axis
     dJointFeedback feedback{};
+    Vec3 lever = Vec3::Zero();  // anchor minus body 1's COM at the start of the last step
+    Vec3 axis = Vec3::UnitZ();  // hinge axis at the start of the last step
   };
   // Who a contact of the current step belongs to.
   struct ContactOwner {
@@ -294,7 +310,7 @@ void World::SetPose(BodyId b, const Vec3& position, const Quat& orientation) {
   const Quat q = orientation.normalized();
   const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
   dBodySetPosition(body, position.x(), position.y(), position.z());
-  dBodySetQuaternion(body, dq);  // never dBodySetRotation: it rounds differently (NOTES.md)
+  SetCanonicalQuaternion(body, dq);  // never dBodySetRotation: it rounds differently
 }
 
 void World::SetVelocity(BodyId b, const Vec3& linear, const Vec3& angular) {
@@ -431,7 +447,9 @@ void World::SetHingeLimits(JointId j, double lo, double hi) {
 
 void World::SetHingeMotor(JointId j, double target_rate, double max_torque, double softness) {
   CheckJoint(j);
-  dJointID id = impl_->joints[static_cast<std::size_t>(j.index)]->id;
+  auto& joint = *impl_->joints[static_cast<std::size_t>(j.index)];
+  joint.motorized = max_torque > 0;
+  dJointID id = joint.id;
   dJointSetHingeParam(id, dParamVel, target_rate);
   dJointSetHingeParam(id, dParamFMax, max_torque);
   dJointSetHingeParam(id, dParamCFM, softness);
@@ -464,12 +482,14 @@ Vec3 World::HingeAnchor(JointId j) const {
 double World::HingeAxialTorque(JointId j) const {
   CheckJoint(j);
   const auto& joint = *impl_->joints[static_cast<std::size_t>(j.index)];
+  ThrowUnless(joint.hinge && joint.motorized,
+              "World::HingeAxialTorque: only hinges with a motor (max torque > 0) sense torque");
   // the feedback torque on body 1 is about its centre of mass: remove the moment of the
-  // joint force applied at the anchor, keep the part about the axis (motor and stops)
+  // joint force applied at the anchor, keep the part about the axis (motor and stops),
+  // all in the geometry of the start of the step, where ODE computed the forces
   const Vec3 f1 = ToVec3(joint.feedback.f1);
   const Vec3 t1 = ToVec3(joint.feedback.t1);
-  const Vec3 r1 = HingeAnchor(j) - position(BodyId{joint.body_a});
-  return (t1 - r1.cross(f1)).dot(HingeAxis(j));
+  return (t1 - joint.lever.cross(f1)).dot(joint.axis);
 }
 
 JointId World::AddAngularMotor(BodyId b) {
@@ -596,6 +616,14 @@ StepStatus World::Step() {
   EnsureThreadData();
   auto& m = *impl_;
   Collide();
+  for (auto& joint : m.joints) {
+    if (!joint->motorized) continue;
+    dVector3 anchor, axis;
+    dJointGetHingeAnchor(joint->id, anchor);
+    dJointGetHingeAxis(joint->id, axis);
+    joint->lever = ToVec3(anchor) - position(BodyId{joint->body_a});
+    joint->axis = ToVec3(axis);
+  }
   if (config_.step_method == StepMethod::kDirect)
     dWorldStep(m.world, config_.dt);
   else
@@ -622,7 +650,7 @@ StepStatus World::Step() {
   return StepStatus::kOk;
 }
 
-WorldState World::Snapshot() const {
+WorldState World::Snapshot() {
   WorldState s;
   s.time = time_;
   s.steps = steps_;
@@ -630,6 +658,7 @@ WorldState World::Snapshot() const {
   for (std::size_t i = 0; i < impl_->bodies.size(); ++i) {
     dBodyID b = impl_->bodies[i];
     BodyState& out = s.bodies[i];
+    SetCanonicalQuaternion(b, dBodyGetQuaternion(b));
     const dReal* p = dBodyGetPosition(b);
     const dReal* q = dBodyGetQuaternion(b);
     const dReal* v = dBodyGetLinearVel(b);
@@ -655,7 +684,7 @@ void World::Restore(const WorldState& state) {
     dBodySetPosition(b, in.position[0], in.position[1], in.position[2]);
     const dQuaternion q = {in.quaternion[0], in.quaternion[1], in.quaternion[2],
                            in.quaternion[3]};
-    dBodySetQuaternion(b, q);
+    SetCanonicalQuaternion(b, q);
     dBodySetLinearVel(b, in.linear_velocity[0], in.linear_velocity[1], in.linear_velocity[2]);
     dBodySetAngularVel(b, in.angular_velocity[0], in.angular_velocity[1],
                        in.angular_velocity[2]);

@@ -2,11 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -49,14 +50,9 @@ void AddPositionActuator(std::vector<ParamField>& f, const std::string& prefix,
 // shortest text that reads back to the same double (lossless save-then-load)
 std::string FormatNumber(double v) {
   if (!std::isfinite(v)) return std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf");
-  std::string text;
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::ostringstream t;
-    t << std::setprecision(prec) << v;
-    text = t.str();
-    if (std::stod(text) == v) break;
-  }
-  return text;
+  std::array<char, 32> buf{};
+  const auto result = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), result.ptr);
 }
 
 // flattens a YAML map into dotted keys; non-map, non-scalar nodes are errors

@@ -23,7 +23,7 @@ struct HopScript {
 /// Keeps a rolling bike upright by steering into the lean: fork = -(k_roll roll +
 /// k_rate roll_rate) - k_heading yaw_error, holds a commanded speed with the rear wheel.
 struct BalanceController {
-  double k_roll = 2.0;      ///< [rad fork / rad roll]
+  double k_roll = 4.0;      ///< [rad fork / rad roll]
   double k_roll_rate = 0.3; ///< [rad fork / (rad/s)]
   double k_yaw = 0.0;       ///< [rad fork / rad heading error]
   double target_yaw = 0.0;  ///< [rad]

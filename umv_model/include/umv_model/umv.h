@@ -117,7 +117,8 @@ class UmvSim {
   /// Centre of mass of the whole robot [m].
   Vec3 CenterOfMass() const;
 
-  UmvState Snapshot() const;
+  /// The full state (see engine::World::Snapshot, which may touch the last bit).
+  UmvState Snapshot();
   void Restore(const UmvState& state);
 
   /// Test-only: holds the frame's roll at 0 with an angular motor about the heading,

@@ -1,0 +1,128 @@
+// umv_model/params: the shipped file, round trips, and every malformed case with its error,
+// both from the library and from the umv command line (exit code 2).
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "umv_model/params.h"
+
+namespace umv {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseParams(yaml, "bad.yaml");
+  } catch (const ParamError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParamsTest, ShippedFileEqualsTheCompiledDefaults) {
+  const UmvParams loaded = LoadParams("umv_model/params/umv.yaml");
+  EXPECT_EQ(FormatParams(loaded), FormatParams(UmvParams{}));
+  // and every field is present in the file (no silent defaults)
+  std::ifstream in("umv_model/params/umv.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  UmvParams p;
+  for (const auto& f : ParamFields(p)) {
+    const std::string leaf = f.key.substr(f.key.rfind('.') + 1);
+    EXPECT_NE(text.find(leaf + ":"), std::string::npos) << f.key;
+  }
+}
+
+TEST(ParamsTest, SaveThenLoadIsLossless) {
+  UmvParams p;
+  p.geometry.trail = 0.05 + 0.02;  // 0.07000000000000001: needs all 17 digits
+  p.actuators.fork.kp = 1.0 / 3.0;
+  p.sim.decimation = 5;
+  p.contact.rear_tyre.mu_lateral = 0.123456789012345;
+  const fs::path path = fs::temp_directory_path() / "umv_params_roundtrip.yaml";
+  SaveParams(p, path.string());
+  const UmvParams back = LoadParams(path.string());
+  UmvParams a = p, b = back;
+  const auto fa = ParamFields(a), fb = ParamFields(b);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    if (fa[i].real != nullptr)
+      EXPECT_EQ(*fa[i].real, *fb[i].real) << fa[i].key;
+    else
+      EXPECT_EQ(*fa[i].integer, *fb[i].integer) << fa[i].key;
+  }
+  fs::remove(path);
+}
+
+TEST(ParamsTest, PartialFileKeepsDefaults) {
+  const UmvParams p = ParseParams("mass:\n  boing_upper: 11.5\n", "partial.yaml");
+  EXPECT_EQ(p.mass.boing_upper, 11.5);
+  EXPECT_EQ(p.mass.frame, UmvParams{}.mass.frame);
+  EXPECT_EQ(FormatParams(ParseParams("", "empty.yaml")), FormatParams(UmvParams{}));
+}
+
+TEST(ParamsTest, MalformedFilesNameFileKeyAndFix) {
+  EXPECT_EQ(ErrorOf("mass:\n  boing_uper: 12\n"),
+            "bad.yaml: mass.boing_uper: unknown key (known keys here: frame, fork, "
+            "front_wheel, rear_wheel, boing_lower, boing_upper)");
+  EXPECT_EQ(ErrorOf("geometry:\n  wheel_radius: abc\n"),
+            "bad.yaml: geometry.wheel_radius: expected a number [m], got \"abc\"");
+  EXPECT_EQ(ErrorOf("sim:\n  decimation: 2.5\n"),
+            "bad.yaml: sim.decimation: expected a whole number [-], got \"2.5\"");
+  EXPECT_EQ(ErrorOf("mass:\n  frame: -1\n"),
+            "bad.yaml: mass.frame: -1 is out of range [0.01, 200] kg");
+  EXPECT_EQ(ErrorOf("sim:\n  dt: .nan\n"), "bad.yaml: sim.dt: must be a finite number, got .nan");
+  EXPECT_EQ(ErrorOf("actuators:\n  fork:\n    lower_limit: 0.5\n    upper_limit: 0.2\n"),
+            "bad.yaml: actuators.fork.lower_limit (0.5) must be below upper_limit (0.2)");
+  EXPECT_EQ(ErrorOf("mass: [1, 2]\n"),
+            "bad.yaml: mass: expected a number or a section, got a list");
+  EXPECT_EQ(ErrorOf("- 1\n- 2\n"),
+            "bad.yaml: expected a map of sections (geometry, mass, actuators, contact, sim) at "
+            "the top level");
+  EXPECT_NE(ErrorOf("mass: {frame: 1\n").find("bad.yaml: not valid YAML (line"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("wheels: 2\n"),
+            "bad.yaml: wheels: unknown key (see umv_model/params/umv.yaml)");
+  EXPECT_THROW(LoadParams("/nonexistent/umv.yaml"), ParamError);
+}
+
+// Runs the umv binary (path from CTest's UMV_BINARY) and returns its exit code and stderr.
+std::pair<int, std::string> RunUmv(const std::string& args) {
+  const char* bin = std::getenv("UMV_BINARY");
+  if (bin == nullptr) return {-1, "UMV_BINARY not set: run through ctest"};
+  const fs::path err = fs::temp_directory_path() / ("umv_cli_err_" + std::to_string(getpid()));
+  const std::string cmd = std::string(bin) + " " + args + " >/dev/null 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+TEST(ParamsCliTest, MalformedFileExitsWithCodeTwoAndTheError) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const fs::path bad = fs::temp_directory_path() / "umv_cli_bad.yaml";
+  {
+    std::ofstream out(bad);
+    out << "actuators:\n  lower_body:\n    torque_limit: lots\n";
+  }
+  const auto [code, err] = RunUmv("params check " + bad.string());
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(err, "error: " + bad.string() +
+                     ": actuators.lower_body.torque_limit: expected a number [N m], got "
+                     "\"lots\"\n");
+  fs::remove(bad);
+  EXPECT_EQ(RunUmv("params check umv_model/params/umv.yaml").first, 0);
+  EXPECT_EQ(RunUmv("sim --scenario nosuch").first, 2);
+  EXPECT_EQ(RunUmv("params check /nonexistent.yaml").first, 2);
+}
+
+}  // namespace
+}  // namespace umv
