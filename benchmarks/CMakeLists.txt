@@ -1,0 +1,7 @@
+# benchmarks: physics cost of the UMV on ODE against the same robot on MuJoCo.
+# (Debian's mujoco config names /usr/include/libqhull_r/, which libqhull-dev provides.)
+find_package(mujoco REQUIRED)
+
+add_executable(bench_physics bench_physics.cc umv_mjcf.cc)
+target_link_libraries(bench_physics PRIVATE umv_model benchmark::benchmark mujoco::mujoco)
+umv_set_warnings(bench_physics)

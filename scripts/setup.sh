@@ -13,7 +13,8 @@ PACKAGES=(
   libspdlog-dev libfmt-dev                     # logging and formatting
   googletest libgtest-dev libgmock-dev         # tests
   libbenchmark-dev                             # benchmarks
-  libmujoco-dev                                # MuJoCo: comparison benchmark only
+  libmujoco-dev libqhull-dev                   # MuJoCo: comparison benchmark only (its CMake
+                                               # config names libqhull-dev's include folder)
 )
 
 missing=()

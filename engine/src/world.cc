@@ -79,6 +79,7 @@ struct World::Impl {
     dGeomID id = nullptr;
     int body = -1;
     MaterialId material;
+    double reach = 0.0;  // farthest point of the geom from its body's origin [m]
   };
   struct Wheel {
     int body = -1;
@@ -91,10 +92,12 @@ struct World::Impl {
     dJointID id = nullptr;
     bool hinge = true;
     int body_a = -1;
-    bool motorized = false;  // torque sensing wanted: record the step's lever arm and axis
-    dJointFeedback feedback{};
-    Vec3 lever = Vec3::Zero();  // anchor minus body 1's COM at the start of the last step
-    Vec3 axis = Vec3::UnitZ();  // hinge axis at the start of the last step
+    int body_b = -1;  // -1: the world
+    // A hinge's motor is a separate one-axis angular motor between the same bodies: then
+    // the hinge's 5 rows stay purely unbounded, which ODE's LCP factorises in one block,
+    // and only the motor row is a bounded LCP row.
+    dJointID motor = nullptr;
+    dJointFeedback motor_feedback{};
   };
   // Who a contact of the current step belongs to.
   struct ContactOwner {
@@ -164,14 +167,17 @@ World::~World() {
 }
 
 void World::CheckBody(BodyId b) const {
-  ThrowUnless(b.index >= 0 && b.index < num_bodies(),
-              "World: body index " + std::to_string(b.index) + " out of range [0, " +
-                  std::to_string(num_bodies()) + ")");
+  if (b.index >= 0 && b.index < num_bodies()) [[likely]]
+    return;
+  throw std::invalid_argument("World: body index " + std::to_string(b.index) +
+                              " out of range [0, " + std::to_string(num_bodies()) + ")");
 }
 
 void World::CheckJoint(JointId j) const {
-  ThrowUnless(j.index >= 0 && j.index < static_cast<int>(impl_->joints.size()),
-              "World: joint index " + std::to_string(j.index) + " out of range");
+  if (j.index >= 0 && j.index < static_cast<int>(impl_->joints.size())) [[likely]]
+    return;
+  throw std::invalid_argument("World: joint index " + std::to_string(j.index) +
+                              " out of range");
 }
 
 // ---- materials ----------------------------------------------------------------------------
@@ -347,7 +353,7 @@ GeomId World::AddBox(BodyId b, const Vec3& size, const Vec3& offset, const Quat&
   auto& m = *impl_;
   dGeomID g = dCreateBox(m.space, size.x(), size.y(), size.z());
   AttachGeom(g, m.bodies[static_cast<std::size_t>(b.index)], offset, offset_rotation);
-  m.geoms.push_back({g, b.index, material});
+  m.geoms.push_back({g, b.index, material, offset.norm() + 0.5 * size.norm()});
   return GeomId{static_cast<int>(m.geoms.size()) - 1};
 }
 
@@ -357,7 +363,7 @@ GeomId World::AddSphere(BodyId b, double radius, const Vec3& offset, MaterialId 
   auto& m = *impl_;
   dGeomID g = dCreateSphere(m.space, radius);
   AttachGeom(g, m.bodies[static_cast<std::size_t>(b.index)], offset, Quat::Identity());
-  m.geoms.push_back({g, b.index, material});
+  m.geoms.push_back({g, b.index, material, offset.norm() + radius});
   return GeomId{static_cast<int>(m.geoms.size()) - 1};
 }
 
@@ -383,7 +389,7 @@ WheelId World::AddWheel(BodyId b, const Vec3& axle, double ring_radius, double t
 WheelGroundState World::wheel_ground_state(WheelId w) const {
   const auto& m = *impl_;
   ThrowUnless(w.index >= 0 && w.index < static_cast<int>(m.wheels.size()),
-              "World: wheel index out of range");
+              "World: wheel index out of range");  // a literal: no allocation
   const auto& wheel = m.wheels[static_cast<std::size_t>(w.index)];
   const BodyId body{wheel.body};
   const Vec3 n = Vec3::UnitZ();
@@ -424,12 +430,12 @@ JointId World::AddHinge(BodyId child, BodyId parent, const Vec3& anchor, const V
   joint->id = dJointCreateHinge(m.world, nullptr);
   joint->hinge = true;
   joint->body_a = a.index;
+  joint->body_b = b.index;
   dJointAttach(joint->id, m.bodies[static_cast<std::size_t>(a.index)],
                b == kWorldBody ? nullptr : m.bodies[static_cast<std::size_t>(b.index)]);
   const Vec3 u = axis.normalized();
   dJointSetHingeAnchor(joint->id, anchor.x(), anchor.y(), anchor.z());
   dJointSetHingeAxis(joint->id, u.x(), u.y(), u.z());
-  dJointSetFeedback(joint->id, &joint->feedback);
   m.joints.push_back(std::move(joint));
   return JointId{static_cast<int>(m.joints.size()) - 1};
 }
@@ -447,12 +453,25 @@ void World::SetHingeLimits(JointId j, double lo, double hi) {
 
 void World::SetHingeMotor(JointId j, double target_rate, double max_torque, double softness) {
   CheckJoint(j);
-  auto& joint = *impl_->joints[static_cast<std::size_t>(j.index)];
-  joint.motorized = max_torque > 0;
-  dJointID id = joint.id;
-  dJointSetHingeParam(id, dParamVel, target_rate);
-  dJointSetHingeParam(id, dParamFMax, max_torque);
-  dJointSetHingeParam(id, dParamCFM, softness);
+  auto& m = *impl_;
+  auto& joint = *m.joints[static_cast<std::size_t>(j.index)];
+  ThrowUnless(joint.hinge, "World::SetHingeMotor: joint is not a hinge");
+  if (joint.motor == nullptr) {
+    if (max_torque <= 0) return;  // a passive hinge needs no motor row
+    // the motor: one axis fixed in the child's frame, driving (w_child - w_parent) . axis
+    joint.motor = dJointCreateAMotor(m.world, nullptr);
+    dJointAttach(joint.motor, m.bodies[static_cast<std::size_t>(joint.body_a)],
+                 joint.body_b < 0 ? nullptr : m.bodies[static_cast<std::size_t>(joint.body_b)]);
+    dJointSetAMotorMode(joint.motor, dAMotorUser);
+    dJointSetAMotorNumAxes(joint.motor, 1);
+    dVector3 axis;
+    dJointGetHingeAxis(joint.id, axis);
+    dJointSetAMotorAxis(joint.motor, 0, 1, axis[0], axis[1], axis[2]);
+    dJointSetFeedback(joint.motor, &joint.motor_feedback);
+  }
+  dJointSetAMotorParam(joint.motor, dParamVel, target_rate);
+  dJointSetAMotorParam(joint.motor, dParamFMax, max_torque);
+  dJointSetAMotorParam(joint.motor, dParamCFM, softness);
 }
 
 double World::HingeAngle(JointId j) const {
@@ -482,14 +501,12 @@ Vec3 World::HingeAnchor(JointId j) const {
 double World::HingeAxialTorque(JointId j) const {
   CheckJoint(j);
   const auto& joint = *impl_->joints[static_cast<std::size_t>(j.index)];
-  ThrowUnless(joint.hinge && joint.motorized,
+  ThrowUnless(joint.hinge && joint.motor != nullptr,
               "World::HingeAxialTorque: only hinges with a motor (max torque > 0) sense torque");
-  // the feedback torque on body 1 is about its centre of mass: remove the moment of the
-  // joint force applied at the anchor, keep the part about the axis (motor and stops),
-  // all in the geometry of the start of the step, where ODE computed the forces
-  const Vec3 f1 = ToVec3(joint.feedback.f1);
-  const Vec3 t1 = ToVec3(joint.feedback.t1);
-  return (t1 - joint.lever.cross(f1)).dot(joint.axis);
+  // the motor has no linear rows: its torque on the child is axis * lambda, so |t1| is
+  // the torque and the sign comes from the axis (exact whatever the step rotated)
+  const Vec3 t1 = ToVec3(joint.motor_feedback.t1);
+  return t1.dot(HingeAxis(j)) >= 0 ? t1.norm() : -t1.norm();
 }
 
 JointId World::AddAngularMotor(BodyId b) {
@@ -587,7 +604,11 @@ void World::Collide() {
 
   // other geoms against the ground plane
   std::array<dContactGeom, 8> found{};
+  const double reject_above = config_.ground_height + config_.contact_surface_layer;
   for (const auto& g : m.geoms) {
+    // a geom whose every point is above the ground cannot touch it
+    if (dBodyGetPosition(m.bodies[static_cast<std::size_t>(g.body)])[2] - g.reach > reject_above)
+      continue;
     const int n = dCollide(g.id, m.ground, static_cast<int>(found.size()), found.data(),
                            sizeof(dContactGeom));
     for (int i = 0; i < n; ++i)
@@ -616,14 +637,6 @@ StepStatus World::Step() {
   EnsureThreadData();
   auto& m = *impl_;
   Collide();
-  for (auto& joint : m.joints) {
-    if (!joint->motorized) continue;
-    dVector3 anchor, axis;
-    dJointGetHingeAnchor(joint->id, anchor);
-    dJointGetHingeAxis(joint->id, axis);
-    joint->lever = ToVec3(anchor) - position(BodyId{joint->body_a});
-    joint->axis = ToVec3(axis);
-  }
   if (config_.step_method == StepMethod::kDirect)
     dWorldStep(m.world, config_.dt);
   else

@@ -145,7 +145,6 @@ void UmvSim::Build() {
   w.SetHingeLimits(joints_[kUpperBody], a.upper_body.lower_limit, a.upper_body.upper_limit);
   w.SetHingeLimits(joints_[kLowerBody], a.lower_body.lower_limit, a.lower_body.upper_limit);
   w.SetHingeLimits(joints_[kFork], a.fork.lower_limit, a.fork.upper_limit);
-  w.SetHingeMotor(front_wheel_joint_, 0.0, 0.0, 0.0);  // passive
 
   roll_holder_ = w.AddAngularMotor(bodies_.frame);
 

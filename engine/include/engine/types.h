@@ -48,9 +48,14 @@ struct MaterialId {
 /// The world frame, usable wherever a body is expected for a joint's second attachment.
 inline constexpr BodyId kWorldBody{-1};
 
-/// Throws std::invalid_argument with `message` when `condition` is false.
+/// Throws std::invalid_argument with `message` when `condition` is false. On hot paths
+/// pass a string literal (no allocation unless it throws), or test first and build the
+/// message only on failure.
+inline void ThrowUnless(bool condition, const char* message) {
+  if (!condition) [[unlikely]] throw std::invalid_argument(message);
+}
 inline void ThrowUnless(bool condition, const std::string& message) {
-  if (!condition) throw std::invalid_argument(message);
+  if (!condition) [[unlikely]] throw std::invalid_argument(message);
 }
 
 }  // namespace engine

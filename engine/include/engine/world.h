@@ -172,8 +172,8 @@ class World {
   void SetHingeMotor(JointId j, double target_rate, double max_torque, double softness);
   double HingeAngle(JointId j) const;  ///< [rad]
   double HingeRate(JointId j) const;   ///< [rad/s]
-  /// Torque about the hinge axis that the joint (motor and stops) applied to the child in
-  /// the last step, positive when it drives the angle up [N m].
+  /// Torque about the hinge axis that the hinge's motor applied to the child in the last
+  /// step, positive when it drives the angle up [N m]. Joint-stop reactions are not in it.
   double HingeAxialTorque(JointId j) const;
   Vec3 HingeAxis(JointId j) const;     ///< world frame
   Vec3 HingeAnchor(JointId j) const;   ///< world frame, as seen from the first body

@@ -103,8 +103,8 @@ class UmvSim {
   Sensors ReadSensors() const;
   double JointPosition(Actuator a) const;   ///< [rad]
   double JointVelocity(Actuator a) const;   ///< [rad/s]
-  /// Torque the actuator applied about its joint axis in the last physics step [N m]
-  /// (for position joints at a stop, this includes the stop's reaction).
+  /// Torque the actuator's motor applied about its joint axis in the last physics step
+  /// [N m]; the joint stops' reactions are not included.
   double AppliedTorque(Actuator a) const;
   const Action& applied_action() const { return state_applied_; }
 
