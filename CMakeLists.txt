@@ -33,6 +33,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 
 # ---- modules, in the direction of DESIGN.md's arrows -------------------------------------
+add_subdirectory(common)      # YAML field tables, atomic writes: below everything
 add_subdirectory(engine)      # ODE, knows nothing of the UMV
 add_subdirectory(umv_model)   # the robot, on engine
 add_subdirectory(cli)         # the umv executable

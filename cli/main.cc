@@ -6,11 +6,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 
+#include "common/fields.h"
 #include "umv_model/params.h"
 #include "umv_model/scripted.h"
 #include "umv_model/umv.h"
@@ -66,13 +65,7 @@ class TrajectoryLog {
   }
   void Save() const {
     if (path_.empty()) return;
-    const std::string tmp = path_ + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::trunc);
-      if (!out) throw std::runtime_error(path_ + ": cannot write the trajectory (does the folder exist?)");
-      out << rows_;
-    }
-    std::filesystem::rename(tmp, path_);
+    common::WriteFileAtomic(path_, rows_);
     fmt::print("trajectory written to {}\n", path_);
   }
 

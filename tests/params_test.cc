@@ -53,10 +53,10 @@ TEST(ParamsTest, SaveThenLoadIsLossless) {
   const auto fa = ParamFields(a), fb = ParamFields(b);
   ASSERT_EQ(fa.size(), fb.size());
   for (std::size_t i = 0; i < fa.size(); ++i) {
-    if (fa[i].real != nullptr)
-      EXPECT_EQ(*fa[i].real, *fb[i].real) << fa[i].key;
+    if (auto* d = std::get_if<double*>(&fa[i].value))
+      EXPECT_EQ(**d, *std::get<double*>(fb[i].value)) << fa[i].key;
     else
-      EXPECT_EQ(*fa[i].integer, *fb[i].integer) << fa[i].key;
+      EXPECT_EQ(*std::get<int*>(fa[i].value), *std::get<int*>(fb[i].value)) << fa[i].key;
   }
   fs::remove(path);
 }
@@ -75,17 +75,16 @@ TEST(ParamsTest, MalformedFilesNameFileKeyAndFix) {
   EXPECT_EQ(ErrorOf("geometry:\n  wheel_radius: abc\n"),
             "bad.yaml: geometry.wheel_radius: expected a number [m], got \"abc\"");
   EXPECT_EQ(ErrorOf("sim:\n  decimation: 2.5\n"),
-            "bad.yaml: sim.decimation: expected a whole number [-], got \"2.5\"");
+            "bad.yaml: sim.decimation: expected a whole number, got \"2.5\"");
   EXPECT_EQ(ErrorOf("mass:\n  frame: -1\n"),
             "bad.yaml: mass.frame: -1 is out of range [0.01, 200] kg");
   EXPECT_EQ(ErrorOf("sim:\n  dt: .nan\n"), "bad.yaml: sim.dt: must be a finite number, got .nan");
   EXPECT_EQ(ErrorOf("actuators:\n  fork:\n    lower_limit: 0.5\n    upper_limit: 0.2\n"),
             "bad.yaml: actuators.fork.lower_limit (0.5) must be below upper_limit (0.2)");
   EXPECT_EQ(ErrorOf("mass: [1, 2]\n"),
-            "bad.yaml: mass: expected a number or a section, got a list");
+            "bad.yaml: mass: expected a value or a section, got a list");
   EXPECT_EQ(ErrorOf("- 1\n- 2\n"),
-            "bad.yaml: expected a map of sections (geometry, mass, actuators, contact, sim) at "
-            "the top level");
+            "bad.yaml: expected a map of sections at the top level");
   EXPECT_NE(ErrorOf("mass: {frame: 1\n").find("bad.yaml: not valid YAML (line"),
             std::string::npos);
   EXPECT_EQ(ErrorOf("wheels: 2\n"),

@@ -4,10 +4,9 @@
 // and validation.
 #pragma once
 
-#include <stdexcept>
 #include <string>
-#include <vector>
 
+#include "common/fields.h"
 #include "engine/world.h"
 
 namespace umv {
@@ -100,24 +99,10 @@ struct UmvParams {
 };
 
 /// A bad parameter file or value. what() names the file, the key and the fix.
-class ParamError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ParamError = common::ConfigError;
 
-/// One entry of the parameter table: a dotted YAML key bound to a field.
-struct ParamField {
-  std::string key;      ///< e.g. "actuators.lower_body.kp"
-  double* real = nullptr;
-  int* integer = nullptr;
-  double min = 0.0;     ///< inclusive range
-  double max = 0.0;
-  std::string unit;     ///< "m", "kg", "N m / rad", "-", ...
-  std::string doc;
-};
-
-/// Every parameter of `p`, in file order.
-std::vector<ParamField> ParamFields(UmvParams& p);
+/// Every parameter of `p`, in file order, bound to its member.
+common::Fields ParamFields(UmvParams& p);
 
 /// Reads a parameter file. Keys not in the file keep their defaults. Throws ParamError
 /// naming the file and key for unknown keys, wrong types and out-of-range values.

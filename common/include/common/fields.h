@@ -1,0 +1,49 @@
+// Strict YAML configuration through a table of fields: each dotted key is bound to one
+// struct member with its range, unit and doc. One table drives loading (unknown keys,
+// wrong types and out-of-range values are errors naming the file, the key and the fix),
+// validation, and saving with units as comments. Used by umv_model's parameters and rl's
+// task and training configs.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace common {
+
+/// A bad configuration file or value; what() names the file, the key and the fix.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One configuration value bound to a member.
+struct Field {
+  std::string key;                                       ///< e.g. "actuators.fork.kp"
+  std::variant<double*, int*, bool*, std::string*> value;
+  double min = 0.0;  ///< inclusive range for numbers (ignored for bool and string)
+  double max = 0.0;
+  std::string unit;  ///< "m", "kg", "-", ...
+  std::string doc;
+};
+using Fields = std::vector<Field>;
+
+/// Reads YAML text into the bound members; keys absent from the text keep their values.
+/// Throws ConfigError naming `origin` and the key. `see` tells where the keys are listed.
+void ParseFields(const std::string& yaml_text, const Fields& fields, const std::string& origin,
+                 const std::string& see);
+/// Checks every number is finite and inside its range; throws ConfigError.
+void CheckFieldRanges(const Fields& fields, const std::string& origin);
+/// YAML text of every field, grouped in sections, with "# [unit] doc" comments.
+std::string FormatFields(const Fields& fields, const std::string& header);
+/// Shortest decimal text that reads back to the same double (".nan", ".inf" for those).
+std::string FormatNumber(double v);
+
+/// Writes a file atomically: a temporary file beside it, then a rename. Throws
+/// std::runtime_error naming the path.
+void WriteFileAtomic(const std::string& path, const std::string& text);
+/// Reads a whole file; throws ConfigError "<path>: cannot open <what> (<hint>)".
+std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint);
+
+}  // namespace common

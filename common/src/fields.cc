@@ -1,0 +1,177 @@
+#include "common/fields.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace common {
+namespace {
+
+// flattens a YAML map into dotted keys; lists are errors (no field holds one)
+void Flatten(const YAML::Node& node, const std::string& prefix, const std::string& origin,
+             std::map<std::string, YAML::Node>& out) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    if (it->second.IsMap()) {
+      Flatten(it->second, key, origin, out);
+    } else if (it->second.IsScalar()) {
+      out[key] = it->second;
+    } else {
+      throw ConfigError(origin + ": " + key + ": expected a value or a section, got " +
+                        (it->second.IsSequence() ? "a list" : "nothing"));
+    }
+  }
+}
+
+std::string TypeName(const Field& f) {
+  if (std::holds_alternative<double*>(f.value)) return "a number";
+  if (std::holds_alternative<int*>(f.value)) return "a whole number";
+  if (std::holds_alternative<bool*>(f.value)) return "true or false";
+  return "a string";
+}
+
+void Assign(const Field& f, const YAML::Node& node, const std::string& origin) {
+  const std::string text = node.Scalar();
+  try {
+    if (auto* d = std::get_if<double*>(&f.value)) {
+      **d = node.as<double>();
+    } else if (auto* i = std::get_if<int*>(&f.value)) {
+      const double v = node.as<double>();
+      if (v != std::floor(v)) throw YAML::BadConversion(node.Mark());
+      **i = node.as<int>();
+    } else if (auto* b = std::get_if<bool*>(&f.value)) {
+      **b = node.as<bool>();
+    } else {
+      *std::get<std::string*>(f.value) = text;
+    }
+  } catch (const YAML::Exception&) {
+    throw ConfigError(origin + ": " + f.key + ": expected " + TypeName(f) +
+                      (f.unit.empty() || f.unit == "-" ? "" : " [" + f.unit + "]") +
+                      ", got \"" + text + "\"");
+  }
+}
+
+}  // namespace
+
+std::string FormatNumber(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf");
+  std::array<char, 32> buf{};
+  const auto result = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), result.ptr);
+}
+
+void ParseFields(const std::string& yaml_text, const Fields& fields, const std::string& origin,
+                 const std::string& see) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
+                      "): " + e.msg);
+  }
+  if (root.IsNull()) return;  // an empty file changes nothing
+  if (!root.IsMap()) throw ConfigError(origin + ": expected a map of sections at the top level");
+  std::map<std::string, YAML::Node> values;
+  Flatten(root, "", origin, values);
+
+  std::map<std::string, const Field*> by_key;
+  for (const auto& f : fields) by_key[f.key] = &f;
+  for (const auto& [key, node] : values) {
+    auto it = by_key.find(key);
+    if (it == by_key.end()) {
+      // suggest the keys of the same section
+      const std::string section = key.substr(0, key.rfind('.') + 1);
+      std::string known;
+      for (const auto& f : fields)
+        if (!section.empty() && f.key.rfind(section, 0) == 0 &&
+            f.key.find('.', section.size()) == std::string::npos)
+          known += (known.empty() ? "" : ", ") + f.key.substr(section.size());
+      throw ConfigError(origin + ": " + key + ": unknown key" +
+                        (known.empty() ? " (see " + see + ")" : " (known keys here: " + known + ")"));
+    }
+    Assign(*it->second, node, origin);
+  }
+  CheckFieldRanges(fields, origin);
+}
+
+void CheckFieldRanges(const Fields& fields, const std::string& origin) {
+  for (const Field& f : fields) {
+    double v = 0.0;
+    if (auto* d = std::get_if<double*>(&f.value))
+      v = **d;
+    else if (auto* i = std::get_if<int*>(&f.value))
+      v = static_cast<double>(**i);
+    else
+      continue;
+    if (!std::isfinite(v))
+      throw ConfigError(origin + ": " + f.key + ": must be a finite number, got " + FormatNumber(v));
+    if (v < f.min || v > f.max)
+      throw ConfigError(origin + ": " + f.key + ": " + FormatNumber(v) + " is out of range [" +
+                        FormatNumber(f.min) + ", " + FormatNumber(f.max) + "]" +
+                        (f.unit.empty() || f.unit == "-" ? "" : " " + f.unit));
+  }
+}
+
+std::string FormatFields(const Fields& fields, const std::string& header) {
+  std::ostringstream out;
+  out << header;
+  std::vector<std::string> open;  // current section path
+  for (const Field& f : fields) {
+    std::vector<std::string> parts;
+    std::stringstream ks(f.key);
+    for (std::string part; std::getline(ks, part, '.');) parts.push_back(part);
+    const std::string leaf = parts.back();
+    parts.pop_back();
+    std::size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common])
+      ++common;
+    for (std::size_t d = common; d < parts.size(); ++d) {
+      if (d == 0) out << "\n";
+      out << std::string(2 * d, ' ') << parts[d] << ":\n";
+    }
+    open = parts;
+    std::string value;
+    if (auto* d = std::get_if<double*>(&f.value))
+      value = FormatNumber(**d);
+    else if (auto* i = std::get_if<int*>(&f.value))
+      value = std::to_string(**i);
+    else if (auto* b = std::get_if<bool*>(&f.value))
+      value = **b ? "true" : "false";
+    else
+      value = "\"" + *std::get<std::string*>(f.value) + "\"";
+    std::string line = std::string(2 * parts.size(), ' ') + leaf + ": " + value;
+    if (line.size() < 40) line.resize(40, ' ');
+    out << line << " # [" << f.unit << "] " << f.doc << "\n";
+  }
+  return out.str();
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc | std::ios::binary);
+    if (!out) throw std::runtime_error(path + ": cannot write (does the folder exist and is it writable?)");
+    out << text;
+    if (!out.flush()) throw std::runtime_error(path + ": write failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot replace the file: " + ec.message());
+}
+
+std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open " + what + " (" + hint + ")");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+}  // namespace common
