@@ -36,6 +36,7 @@ find_package(fmt REQUIRED)
 add_subdirectory(common)      # YAML field tables, atomic writes: below everything
 add_subdirectory(engine)      # ODE, knows nothing of the UMV
 add_subdirectory(umv_model)   # the robot, on engine
+add_subdirectory(rl)          # guidelines, tasks, envs: on umv_model
 add_subdirectory(cli)         # the umv executable
 
 if(UMV_BUILD_TESTS)

@@ -5,3 +5,8 @@ find_package(mujoco REQUIRED)
 add_executable(bench_physics bench_physics.cc umv_mjcf.cc)
 target_link_libraries(bench_physics PRIVATE umv_model benchmark::benchmark mujoco::mujoco)
 umv_set_warnings(bench_physics)
+
+add_executable(bench_env bench_env.cc)
+target_link_libraries(bench_env PRIVATE umv_rl benchmark::benchmark)
+target_compile_definitions(bench_env PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+umv_set_warnings(bench_env)

@@ -1,4 +1,4 @@
-// umv: the LineRides-CPU command line. Verbs: sim, params.
+// umv: the LineRides-CPU command line. Verbs: sim, params, guideline.
 // Exit codes: 0 success, 1 runtime failure (e.g. a simulation blow-up), 2 bad input
 // (unknown option, malformed or out-of-range file).
 #include <CLI/CLI.hpp>
@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/fields.h"
+#include "rl/guideline.h"
 #include "umv_model/params.h"
 #include "umv_model/scripted.h"
 #include "umv_model/umv.h"
@@ -35,6 +37,30 @@ int ParamsCheck(const std::string& path) {
 
 int ParamsShow(const std::string& path) {
   fmt::print("{}", umv::FormatParams(LoadOrDefault(path)));
+  return kExitOk;
+}
+
+// ---- umv guideline -----------------------------------------------------------------------
+
+// Checks every file (a bad one does not stop the others); exit 2 when any is bad.
+int GuidelineCheck(const std::vector<std::string>& paths) {
+  int code = kExitOk;
+  for (const std::string& path : paths) {
+    try {
+      const rl::StuntSpec s = rl::LoadStunt(path);
+      fmt::print("{}: ok ({} waypoints, {:.3f} m, {} key orientations)\n", path,
+                 s.waypoints.size(), s.length(), s.key_orientations.size());
+    } catch (const rl::StuntError& e) {
+      std::fflush(stdout);
+      fmt::print(stderr, "error: {}\n", e.what());
+      code = kExitBadInput;
+    }
+  }
+  return code;
+}
+
+int GuidelineShow(const std::string& path) {
+  fmt::print("{}", rl::DescribeStunt(rl::LoadStunt(path)));
   return kExitOk;
 }
 
@@ -190,6 +216,19 @@ int main(int argc, char** argv) {
       "show", "Print every parameter with its unit (of FILE, or the defaults)");
   show_cmd->add_option("FILE", show_path, "parameter file (YAML)");
 
+  auto* guideline_cmd =
+      app.add_subcommand("guideline", "Check or print stunt files (guidelines, key orientations)");
+  guideline_cmd->require_subcommand(1);
+  std::vector<std::string> guideline_check_paths;
+  std::string guideline_show_path;
+  auto* guideline_check_cmd =
+      guideline_cmd->add_subcommand("check", "Validate stunt files (see stunts/README.md)");
+  guideline_check_cmd->add_option("FILE", guideline_check_paths, "stunt files (YAML)")
+      ->required();
+  auto* guideline_show_cmd = guideline_cmd->add_subcommand(
+      "show", "Print a stunt's waypoints, arc lengths and key orientations");
+  guideline_show_cmd->add_option("FILE", guideline_show_path, "stunt file (YAML)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -201,6 +240,8 @@ int main(int argc, char** argv) {
     if (*sim_cmd) return Sim(sim_opts);
     if (*check_cmd) return ParamsCheck(check_path);
     if (*show_cmd) return ParamsShow(show_path);
+    if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
+    if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
   } catch (const umv::ParamError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;

@@ -1,0 +1,105 @@
+// Configuration of the LineRides task: episode and modes, driving commands, reward
+// weights, domain randomization, action scaling. Defaults follow the paper's tables
+// (DESIGN.md has the corrected formulas); configs/lineride.yaml ships the same values.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "common/fields.h"
+
+namespace rl {
+
+/// A uniform range [min, max].
+struct Range {
+  double min = 0.0;
+  double max = 0.0;
+};
+
+/// A switchable uniform randomization.
+struct RandomRange {
+  bool enabled = true;
+  double min = 1.0;
+  double max = 1.0;
+};
+
+struct EpisodeConfig {
+  double length_s = 20.0;           ///< episode length [s]
+  Range switch_s{2.0, 5.0};         ///< driving time before a stunt is triggered, t_switch [s]
+  double stunt_timeout_s = 8.0;     ///< a stunt not finished by then fails [s]
+  Range initial_speed{0.0, 1.5};    ///< forward speed at reset [m/s]
+  double fall_roll = 1.2;           ///< |roll| beyond this in driving mode is a fall [rad]
+};
+
+/// Driving commands: value ranges and resampling intervals (paper table).
+struct CommandConfig {
+  Range speed{-1.0, 2.0};           ///< v_drive [m/s]; 0 asks for a track-stand
+  Range speed_interval{2.0, 15.0};  ///< [s]
+  Range yaw_rate{-1.5, 1.5};        ///< omega_drive [rad/s]
+  Range yaw_rate_interval{3.0, 8.0};///< [s]
+  Range posture{0.06, 1.0};         ///< rho_drive, each of the two entries [rad]
+  Range posture_interval{3.0, 10.0};///< [s]
+};
+
+/// Reward weights. Per-step terms are multiplied by the policy step (as IsaacLab does);
+/// the line term (a distance difference) and the key-orientation terms are not.
+struct RewardConfig {
+  double line = 10.0;                 ///< times -(|x_t - p_goal| - |x_{t-1} - p_goal|) [1/m]
+  double key_orientation = 5.0;       ///< times exp(-theta), once on reaching the waypoint
+  double sequence_orientation = 1.0;  ///< times -(theta_t - theta_{t-1}) [1/rad]
+  double stunt_success = 0.0;         ///< once per finished stunt (not in the paper)
+  double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2), per second
+  double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2), per second
+  double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
+  double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second
+  double fork_velocity = -1e-3;       ///< times qd_fork^2, per second
+  double contact_force = -1e-6;       ///< times max(F - threshold, 0)^2, per second
+  double contact_force_threshold = 350.0;  ///< [N]
+  double joint_limits = -1.0;         ///< per violating joint, per second
+  double speed_limit = -3.0;          ///< times max(v - threshold, 0)^2, per second
+  double speed_limit_threshold = 2.0; ///< [m/s]
+  double termination = 0.0;           ///< once on a failure termination (not in the paper)
+};
+
+/// Domain randomization (paper table), each row switchable.
+struct RandomizationConfig {
+  RandomRange mass{true, 0.9, 1.1};             ///< added mass, ratio
+  RandomRange friction{true, 0.7, 1.5};         ///< friction coefficient scale
+  RandomRange motor_strength{true, 0.85, 1.05}; ///< ratio
+  RandomRange gains{true, 0.85, 1.15};          ///< actuator gain scale
+  bool action_delay = true;                     ///< delay U{0, 1} policy steps
+  bool observation_noise = true;
+  double noise_joint_pos = 0.001;   ///< N(0, s) [rad]
+  double noise_joint_vel = 0.1;     ///< N(0, s) [rad/s]
+  double noise_ang_vel = 0.1;       ///< U[-s, s] [rad/s]
+  double noise_gravity = 0.015;     ///< U[-s, s] [-]
+  bool kicks = true;
+  double kick_speed = 0.1;          ///< base velocity disturbance U[-s, s] per axis [m/s]
+  Range kick_interval{5.0, 10.0};   ///< [s]
+};
+
+/// Maps the policy's action a (about unit scale) to robot targets: offset + scale * a.
+struct ActionConfig {
+  double clip = 3.0;                            ///< |a| is clipped to this first [-]
+  std::array<double, 4> scale{1.0, 0.5, 0.5, 10.0};  ///< upper, lower, fork [rad], rear [rad/s]
+};
+
+struct TaskConfig {
+  EpisodeConfig episode;
+  CommandConfig commands;
+  RewardConfig rewards;
+  RandomizationConfig randomization;
+  ActionConfig actions;
+};
+
+/// Every field of `c`, in file order, bound to its member, keys under `prefix` (the
+/// config files keep the task under "task.", beside the trainer's sections).
+common::Fields TaskFields(TaskConfig& c, const std::string& prefix = "task.");
+/// Parses a config file's text (its `task:` section); throws ConfigError naming `origin`.
+TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin);
+/// The YAML text of a config, as a `task:` section.
+std::string FormatTaskConfig(const TaskConfig& c);
+/// Checks ranges and relations (min <= max); throws ConfigError naming `origin`.
+void ValidateTaskConfig(const TaskConfig& c, const std::string& origin);
+
+}  // namespace rl

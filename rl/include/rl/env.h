@@ -1,0 +1,53 @@
+// One environment as the vectorized environment and the trainer see it.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rl {
+
+/// What one step of an environment returns.
+struct EnvStep {
+  float reward = 0.0f;
+  bool terminated = false;  ///< a failure ended the episode (no bootstrapping)
+  bool time_out = false;    ///< the episode ran out of time (bootstrap from the value)
+  bool done() const { return terminated || time_out; }
+};
+
+/// Sums over one finished episode, for logs.
+struct EpisodeStats {
+  double total_return = 0.0;
+  int length = 0;                    ///< policy steps
+  std::vector<double> term_sums;     ///< per reward term, weighted, in term_names() order
+  int stunts_triggered = 0;
+  int stunts_succeeded = 0;
+  int falls = 0;
+  bool time_out = false;
+  // driving command tracking, over the driving-mode steps
+  int driving_steps = 0;
+  double speed_error_sum = 0.0;     ///< sum of |v - v_cmd| [m/s]
+  double yaw_rate_error_sum = 0.0;  ///< sum of |w - w_cmd| [rad/s]
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+  virtual int num_obs() const = 0;         ///< actor observation size
+  virtual int num_privileged() const = 0;  ///< extra critic observation size
+  virtual int num_actions() const = 0;
+  /// Names of the reward terms, in EpisodeStats::term_sums order.
+  virtual const std::vector<std::string>& term_names() const = 0;
+
+  /// Starts a new episode; everything random in it comes from `seed`.
+  virtual void Reset(std::uint64_t seed) = 0;
+  /// One policy step with `action` (num_actions, policy units).
+  virtual EnvStep Step(std::span<const float> action) = 0;
+  /// The current observation (num_obs) and privileged observation (num_privileged).
+  virtual void Observe(std::span<float> obs, std::span<float> privileged) const = 0;
+  /// Stats of the episode so far (complete after a done step, before Reset).
+  virtual const EpisodeStats& episode() const = 0;
+};
+
+}  // namespace rl

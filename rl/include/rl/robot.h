@@ -1,0 +1,79 @@
+// The small interface through which tasks talk to a robot: base pose and velocity, joint
+// state, apply an action. The LineRides task depends on this, not on the UMV, so another
+// robot (a quadruped, say) can be added without touching the task.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <span>
+
+namespace rl {
+
+/// Base state in the world frame (x forward at reset, z up).
+struct BaseState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();          ///< [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   ///< world [m/s]
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< world [rad/s]
+};
+
+/// One episode's physical randomization (the paper's domain randomization table).
+struct PhysicsRandomization {
+  double mass_scale = 1.0;
+  double friction_scale = 1.0;
+  double motor_strength = 1.0;
+  double gain_scale = 1.0;
+  int action_delay_steps = 0;
+};
+
+/// Where a robot starts.
+struct RobotStart {
+  double yaw = 0.0;    ///< [rad]
+  double speed = 0.0;  ///< forward [m/s]
+};
+
+/// A robot as the tasks see it. One instance per environment; not thread-safe.
+class Robot {
+ public:
+  virtual ~Robot() = default;
+
+  /// Number of action entries (targets in the robot's own units after scaling).
+  virtual int num_actions() const = 0;
+  /// Number of bounded joints whose positions are observed.
+  virtual int num_joint_positions() const = 0;
+  /// Number of joint velocities observed.
+  virtual int num_joint_velocities() const = 0;
+  /// Number of posture entries a driving command can set (the UMV: the two boing joints).
+  virtual int num_posture() const = 0;
+  /// Time one Step() advances [s].
+  virtual double policy_dt() const = 0;
+
+  /// Resets in place and applies the randomization.
+  virtual void Reset(const RobotStart& start, const PhysicsRandomization& randomization) = 0;
+  /// Applies `targets` (num_actions entries, robot units) for one policy step. Returns
+  /// false if the simulation blew up (the robot must then be reset).
+  [[nodiscard]] virtual bool Step(std::span<const double> targets) = 0;
+  /// Adds `delta` to the base's linear velocity (a push) [m/s].
+  virtual void Kick(const Eigen::Vector3d& delta) = 0;
+
+  virtual BaseState base() const = 0;
+  /// Writes joint positions (num_joint_positions) and velocities (num_joint_velocities).
+  virtual void ReadJoints(std::span<double> positions, std::span<double> velocities) const = 0;
+  /// Current posture (num_posture entries), in the same units as posture commands.
+  virtual void ReadPosture(std::span<double> posture) const = 0;
+  /// Action targets of the robot's resting pose (what a zero policy output maps to).
+  virtual void DefaultTargets(std::span<double> targets) const = 0;
+
+  /// Largest ground contact normal force in the last policy step [N].
+  virtual double MaxContactForce() const = 0;
+  /// How many bounded joints are outside their limits now.
+  virtual int JointLimitViolations() const = 0;
+  /// Steering joint rate [rad/s] (0 for robots that do not steer).
+  virtual double SteeringRate() const = 0;
+  /// True when a part that must not touch the ground did (a fall).
+  virtual bool BodyOnGround() const = 0;
+  /// True when no wheel or foot touches the ground.
+  virtual bool Airborne() const = 0;
+};
+
+}  // namespace rl

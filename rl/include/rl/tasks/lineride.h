@@ -1,0 +1,176 @@
+// The LineRides task: one policy with a driving mode (joystick commands) and a stunt mode
+// (follow the guideline when triggered), on any rl::Robot. Observation, action, rewards,
+// terminations, modes and domain randomization as in DESIGN.md.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "rl/config.h"
+#include "rl/env.h"
+#include "rl/guideline.h"
+#include "rl/random.h"
+#include "rl/robot.h"
+#include "rl/tasks/stunt_tracker.h"
+
+namespace rl {
+
+/// The actor's observation (25 numbers), in this order. The only place the layout lives.
+struct Obs {
+  static constexpr int kJointPos = 0;     ///< 3: upper-body, lower-body, fork [rad]
+  static constexpr int kJointVel = 3;     ///< 4: the same and the rear wheel [rad/s]
+  static constexpr int kAngVel = 7;       ///< 3: base angular velocity, base frame [rad/s]
+  static constexpr int kGravity = 10;     ///< 3: unit gravity direction, base frame
+  static constexpr int kLastAction = 13;  ///< 4: previous (clipped) policy action
+  static constexpr int kMode = 17;        ///< 1: c, 0 driving, 1 stunt
+  static constexpr int kSpeedCmd = 18;    ///< 1: v_drive [m/s], 0 in stunt mode
+  static constexpr int kYawRateCmd = 19;  ///< 1: omega_drive [rad/s], 0 in stunt mode
+  static constexpr int kPostureCmd = 20;  ///< 2: rho_drive [rad], 0 in stunt mode
+  static constexpr int kStuntPos = 22;    ///< 3: x_stunt, trigger frame [m], 0 in driving mode
+  static constexpr int kSize = 25;
+};
+
+/// The critic's extra, privileged observation (the actor never sees it).
+struct PrivilegedObs {
+  static constexpr int kLinVel = 0;       ///< 3: base linear velocity, base frame [m/s]
+  static constexpr int kHeight = 3;       ///< 1: base height above ground [m]
+  static constexpr int kGoal = 4;         ///< 3: p_goal - x_stunt, trigger frame [m]
+  static constexpr int kTraveled = 7;     ///< 1: d_t [m]
+  static constexpr int kBudget = 8;       ///< 1: d_goal - d_t [m]
+  static constexpr int kSequenceTheta = 9;///< 1: theta to the sequence target [rad]
+  static constexpr int kFriction = 10;    ///< 1: friction scale of the episode
+  static constexpr int kMass = 11;        ///< 1: mass scale
+  static constexpr int kMotor = 12;       ///< 1: motor strength
+  static constexpr int kDelay = 13;       ///< 1: action delay [policy steps]
+  static constexpr int kAirborne = 14;    ///< 1: 1 when no wheel touches the ground
+  static constexpr int kSize = 15;
+};
+
+/// Reward terms, logged separately per episode.
+enum RewardTerm : int {
+  kLineTerm,
+  kKeyOrientationTerm,
+  kSequenceTerm,
+  kStuntSuccessTerm,
+  kSpeedTrackingTerm,
+  kYawRateTrackingTerm,
+  kPostureTrackingTerm,
+  kActionSmoothnessTerm,
+  kForkVelocityTerm,
+  kContactForceTerm,
+  kJointLimitsTerm,
+  kSpeedLimitTerm,
+  kTerminationTerm,
+  kNumRewardTerms,
+};
+/// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
+const std::vector<std::string>& RewardTermNames();
+
+enum class Mode { kDriving = 0, kStunt = 1 };
+
+/// A driving command: forward speed, yaw rate and boing posture.
+struct DrivingCommand {
+  double speed = 0.0;                  ///< [m/s]
+  double yaw_rate = 0.0;               ///< [rad/s]
+  std::array<double, 2> posture{0.5, 0.5};  ///< upper-body, lower-body [rad]
+};
+
+/// Something that happened to a stunt, for evaluation and the DDS service.
+struct StuntEvent {
+  enum class Type { kTriggered, kWaypointReached, kKeyOrientationMet, kSucceeded, kFailed };
+  Type type = Type::kTriggered;
+  double time = 0.0;          ///< episode time [s]
+  int attempt = 0;            ///< 0-based count of stunts in the episode
+  int waypoint = -1;          ///< kWaypointReached: how many are reached now; kFailed: which
+  int key = -1;               ///< key orientation index for kKeyOrientationMet / kFailed
+  double theta = 0.0;         ///< orientation error of the key orientation [rad]
+  StuntFailure failure = StuntFailure::kNone;
+  StuntMetrics metrics;       ///< kSucceeded and kFailed
+};
+
+/// How the task is run.
+struct LineRideOptions {
+  bool auto_trigger = true;   ///< training: stunts start after t_switch; else TriggerStunt()
+  bool auto_commands = true;  ///< sample driving commands; else SetCommand()
+  bool time_limit = true;     ///< episodes end after episode.length_s
+  bool randomize = true;      ///< domain randomization (each row also switchable in config)
+  bool record_events = false; ///< keep StuntEvents for events()
+};
+
+/// The LineRides task on one robot: rl::Env for the trainer, with a deployment interface
+/// (TriggerStunt, SetCommand) for evaluation and the DDS service.
+class LineRideEnv final : public Env {
+ public:
+  LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
+              const TaskConfig& config, const LineRideOptions& options = {});
+
+  int num_obs() const override { return Obs::kSize; }
+  int num_privileged() const override { return PrivilegedObs::kSize; }
+  int num_actions() const override { return robot_->num_actions(); }
+  const std::vector<std::string>& term_names() const override { return RewardTermNames(); }
+  void Reset(std::uint64_t seed) override;
+  EnvStep Step(std::span<const float> action) override;
+  void Observe(std::span<float> obs, std::span<float> privileged) const override;
+  const EpisodeStats& episode() const override { return stats_; }
+
+  /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
+  bool TriggerStunt();
+  /// Sets the driving command (deployment; used when options.auto_commands is false).
+  void SetCommand(const DrivingCommand& command);
+
+  Mode mode() const { return mode_; }
+  double time() const { return time_; }
+  /// When the next stunt is triggered (options.auto_trigger) [s].
+  double next_switch() const { return next_switch_; }
+  const DrivingCommand& command() const { return command_; }
+  const StuntTracker& tracker() const { return tracker_; }
+  const StuntSpec& stunt() const { return *stunt_; }
+  const TaskConfig& config() const { return config_; }
+  const PhysicsRandomization& randomization() const { return randomization_; }
+  /// Raw reward terms of the last step, weighted, in RewardTerm order.
+  const std::array<double, kNumRewardTerms>& last_terms() const { return terms_; }
+  const std::vector<StuntEvent>& events() const { return events_; }
+  Robot& robot() { return *robot_; }
+  const Robot& robot() const { return *robot_; }
+  /// x_stunt and the trigger-frame orientation of the current base state.
+  Vec3 StuntPosition() const;
+  Quat StuntOrientation() const;
+
+ private:
+  void SampleCommands(bool all);
+  void StartStunt();
+  void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
+  void ComputeObservation();
+
+  std::unique_ptr<Robot> robot_;
+  std::shared_ptr<const StuntSpec> stunt_;
+  TaskConfig config_;
+  LineRideOptions options_;
+  double dt_;
+  int max_steps_;
+  StuntTracker tracker_;
+  Rng rng_;
+
+  // episode state
+  PhysicsRandomization randomization_;
+  Mode mode_ = Mode::kDriving;
+  double time_ = 0.0;
+  int steps_ = 0;
+  DrivingCommand command_;
+  double next_speed_ = 0.0, next_yaw_rate_ = 0.0, next_posture_ = 0.0;  // resample times [s]
+  double next_switch_ = 0.0, next_kick_ = 0.0;
+  double trigger_time_ = 0.0;
+  Vec3 trigger_position_ = Vec3::Zero();
+  double trigger_yaw_ = 0.0;
+  int attempts_ = 0;
+  std::array<double, 4> default_targets_{};
+  std::array<float, 4> last_action_{};
+  std::array<double, kNumRewardTerms> terms_{};
+  EpisodeStats stats_;
+  std::vector<StuntEvent> events_;
+  std::array<float, Obs::kSize> obs_{};
+  std::array<float, PrivilegedObs::kSize> privileged_{};
+};
+
+}  // namespace rl

@@ -1,0 +1,125 @@
+#include "rl/config.h"
+
+namespace rl {
+namespace {
+
+using common::Field;
+using common::Fields;
+
+void AddRange(Fields& f, const std::string& key, Range& r, double lo, double hi,
+              const std::string& unit, const std::string& doc) {
+  f.push_back({key + ".min", &r.min, lo, hi, unit, doc + ", lower end"});
+  f.push_back({key + ".max", &r.max, lo, hi, unit, doc + ", upper end"});
+}
+
+void AddRandom(Fields& f, const std::string& key, RandomRange& r, double lo, double hi,
+               const std::string& doc) {
+  f.push_back({key + ".enabled", &r.enabled, 0, 0, "-", doc + ": randomize"});
+  f.push_back({key + ".min", &r.min, lo, hi, "-", doc + ", lower end"});
+  f.push_back({key + ".max", &r.max, lo, hi, "-", doc + ", upper end"});
+}
+
+}  // namespace
+
+Fields TaskFields(TaskConfig& c, const std::string& prefix) {
+  Fields f;
+  const std::string e = prefix + "episode.";
+  f.push_back({e + "length_s", &c.episode.length_s, 0.1, 3600.0, "s", "episode length"});
+  AddRange(f, e + "switch_s", c.episode.switch_s, 0.0, 600.0, "s",
+           "driving time before a stunt is triggered (t_switch)");
+  f.push_back({e + "stunt_timeout_s", &c.episode.stunt_timeout_s, 0.1, 600.0, "s",
+               "a stunt not finished by then fails"});
+  AddRange(f, e + "initial_speed", c.episode.initial_speed, -5.0, 5.0, "m/s",
+           "forward speed at reset");
+  f.push_back({e + "fall_roll", &c.episode.fall_roll, 0.1, 3.2, "rad",
+               "|roll| beyond this in driving mode is a fall"});
+
+  const std::string k = prefix + "commands.";
+  AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");
+  AddRange(f, k + "speed_interval", c.commands.speed_interval, 0.02, 600.0, "s",
+           "speed command resampling interval");
+  AddRange(f, k + "yaw_rate", c.commands.yaw_rate, -10.0, 10.0, "rad/s", "yaw rate command");
+  AddRange(f, k + "yaw_rate_interval", c.commands.yaw_rate_interval, 0.02, 600.0, "s",
+           "yaw rate command resampling interval");
+  AddRange(f, k + "posture", c.commands.posture, -3.2, 3.2, "rad",
+           "boing posture command (each joint)");
+  AddRange(f, k + "posture_interval", c.commands.posture_interval, 0.02, 600.0, "s",
+           "posture command resampling interval");
+
+  const std::string r = prefix + "rewards.";
+  auto& w = c.rewards;
+  f.push_back({r + "line", &w.line, 0.0, 1e6, "1/m", "guideline tracking: -(change of distance to the goal)"});
+  f.push_back({r + "key_orientation", &w.key_orientation, 0.0, 1e6, "-", "position-based key orientation: exp(-theta) on reaching its waypoint"});
+  f.push_back({r + "sequence_orientation", &w.sequence_orientation, 0.0, 1e6, "1/rad", "sequence-based key orientation: -(change of theta)"});
+  f.push_back({r + "stunt_success", &w.stunt_success, -1e6, 1e6, "-", "once per finished stunt"});
+  f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2)"});
+  f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2)"});
+  f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2)"});
+  f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});
+  f.push_back({r + "fork_velocity", &w.fork_velocity, -1e6, 0.0, "s/rad^2", "fork rate squared"});
+  f.push_back({r + "contact_force", &w.contact_force, -1e6, 0.0, "1/(N^2 s)", "max(F - threshold, 0)^2"});
+  f.push_back({r + "contact_force_threshold", &w.contact_force_threshold, 0.0, 1e6, "N", "contact force penalty starts here"});
+  f.push_back({r + "joint_limits", &w.joint_limits, -1e6, 0.0, "1/s", "per joint outside its limits"});
+  f.push_back({r + "speed_limit", &w.speed_limit, -1e6, 0.0, "s/m^2", "max(v - threshold, 0)^2"});
+  f.push_back({r + "speed_limit_threshold", &w.speed_limit_threshold, 0.0, 100.0, "m/s", "speed penalty starts here"});
+  f.push_back({r + "termination", &w.termination, -1e6, 0.0, "-", "once on a failure termination"});
+
+  const std::string d = prefix + "randomization.";
+  auto& dr = c.randomization;
+  AddRandom(f, d + "mass", dr.mass, 0.1, 10.0, "added mass ratio");
+  AddRandom(f, d + "friction", dr.friction, 0.0, 10.0, "friction coefficient scale");
+  AddRandom(f, d + "motor_strength", dr.motor_strength, 0.0, 10.0, "motor strength ratio");
+  AddRandom(f, d + "gains", dr.gains, 0.01, 10.0, "actuator gain scale");
+  f.push_back({d + "action_delay", &dr.action_delay, 0, 0, "-", "action delay U{0, 1} policy steps"});
+  f.push_back({d + "observation_noise", &dr.observation_noise, 0, 0, "-", "add observation noise"});
+  f.push_back({d + "noise_joint_pos", &dr.noise_joint_pos, 0.0, 10.0, "rad", "joint position noise N(0, s)"});
+  f.push_back({d + "noise_joint_vel", &dr.noise_joint_vel, 0.0, 100.0, "rad/s", "joint velocity noise N(0, s)"});
+  f.push_back({d + "noise_ang_vel", &dr.noise_ang_vel, 0.0, 100.0, "rad/s", "angular velocity noise U[-s, s]"});
+  f.push_back({d + "noise_gravity", &dr.noise_gravity, 0.0, 1.0, "-", "projected gravity noise U[-s, s]"});
+  f.push_back({d + "kicks", &dr.kicks, 0, 0, "-", "push the base now and then"});
+  f.push_back({d + "kick_speed", &dr.kick_speed, 0.0, 10.0, "m/s", "push U[-s, s] per horizontal axis"});
+  AddRange(f, d + "kick_interval", dr.kick_interval, 0.02, 600.0, "s", "time between pushes");
+
+  const std::string a = prefix + "actions.";
+  f.push_back({a + "clip", &c.actions.clip, 0.1, 100.0, "-", "policy actions are clipped to +-clip"});
+  f.push_back({a + "scale_upper_body", &c.actions.scale[0], 0.0, 10.0, "rad", "upper-body target = nominal + scale * a"});
+  f.push_back({a + "scale_lower_body", &c.actions.scale[1], 0.0, 10.0, "rad", "lower-body target = nominal + scale * a"});
+  f.push_back({a + "scale_fork", &c.actions.scale[2], 0.0, 10.0, "rad", "fork target = scale * a"});
+  f.push_back({a + "scale_rear_wheel", &c.actions.scale[3], 0.0, 1000.0, "rad/s", "rear wheel rate target = scale * a"});
+  return f;
+}
+
+void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
+  TaskConfig c = config;
+  const Fields fields = TaskFields(c);
+  common::CheckFieldRanges(fields, origin);
+  // every range's lower end must not exceed its upper end
+  for (std::size_t i = 0; i + 1 < fields.size(); ++i) {
+    const Field& lo = fields[i];
+    const Field& hi = fields[i + 1];
+    if (lo.key.size() > 4 && lo.key.ends_with(".min") && hi.key.ends_with(".max") &&
+        lo.key.substr(0, lo.key.size() - 4) == hi.key.substr(0, hi.key.size() - 4)) {
+      const double a = *std::get<double*>(lo.value), b = *std::get<double*>(hi.value);
+      if (a > b)
+        throw common::ConfigError(origin + ": " + lo.key + " (" + common::FormatNumber(a) +
+                                  ") must not exceed " + hi.key + " (" + common::FormatNumber(b) +
+                                  ")");
+    }
+  }
+}
+
+TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin) {
+  TaskConfig c;
+  common::ParseFields(yaml_text, TaskFields(c), origin, "configs/lineride.yaml");
+  ValidateTaskConfig(c, origin);
+  return c;
+}
+
+std::string FormatTaskConfig(const TaskConfig& config) {
+  TaskConfig c = config;
+  return common::FormatFields(TaskFields(c),
+                              "# LineRides task configuration. Units in the comments; keys left "
+                              "out keep their defaults.\n");
+}
+
+}  // namespace rl

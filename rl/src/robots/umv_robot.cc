@@ -1,0 +1,96 @@
+#include "rl/robots/umv_robot.h"
+
+#include <algorithm>
+
+namespace rl {
+
+UmvRobot::UmvRobot(const umv::UmvParams& params) : sim_(params) {}
+
+void UmvRobot::Reset(const RobotStart& start, const PhysicsRandomization& r) {
+  umv::Randomization ur;
+  ur.mass_scale = r.mass_scale;
+  ur.friction_scale = r.friction_scale;
+  ur.motor_strength = r.motor_strength;
+  ur.gain_scale = r.gain_scale;
+  ur.action_delay_steps = r.action_delay_steps;
+  sim_.SetRandomization(ur);
+  umv::InitialState init;
+  init.yaw = start.yaw;
+  init.speed = start.speed;
+  sim_.Reset(init);
+  max_contact_force_ = 0.0;
+  body_on_ground_ = false;
+}
+
+bool UmvRobot::Step(std::span<const double> targets) {
+  umv::Action a{};
+  std::copy_n(targets.begin(), a.size(), a.begin());
+  sim_.SetAction(a);
+  // physics steps of one policy step, with the contact and fall signals over all of them
+  max_contact_force_ = 0.0;
+  body_on_ground_ = false;
+  for (int i = 0; i < sim_.params().sim.decimation; ++i) {
+    if (sim_.PhysicsStep() != engine::StepStatus::kOk) return false;
+    max_contact_force_ = std::max({max_contact_force_, sim_.front_wheel_state().normal_force,
+                                   sim_.rear_wheel_state().normal_force});
+    body_on_ground_ = body_on_ground_ || sim_.BodyTouchedGround();
+  }
+  return true;
+}
+
+void UmvRobot::Kick(const Eigen::Vector3d& delta) {
+  // every body gets the same velocity change: a push of the whole robot
+  auto& w = sim_.world();
+  for (int i = 0; i < w.num_bodies(); ++i) {
+    const engine::BodyId b{i};
+    w.SetVelocity(b, w.linear_velocity(b) + delta, w.angular_velocity(b));
+  }
+}
+
+BaseState UmvRobot::base() const {
+  const auto& w = sim_.world();
+  const engine::BodyId frame = sim_.bodies().frame;
+  BaseState s;
+  s.position = w.position(frame);
+  s.orientation = w.orientation(frame);
+  s.linear_velocity = w.linear_velocity(frame);
+  s.angular_velocity = w.angular_velocity(frame);
+  return s;
+}
+
+void UmvRobot::ReadJoints(std::span<double> positions, std::span<double> velocities) const {
+  for (int i = 0; i < umv::kNumPositionJoints; ++i)
+    positions[static_cast<std::size_t>(i)] = sim_.JointPosition(static_cast<umv::Actuator>(i));
+  for (int i = 0; i < umv::kNumActuators; ++i)
+    velocities[static_cast<std::size_t>(i)] = sim_.JointVelocity(static_cast<umv::Actuator>(i));
+}
+
+void UmvRobot::ReadPosture(std::span<double> posture) const {
+  posture[0] = sim_.JointPosition(umv::kUpperBody);
+  posture[1] = sim_.JointPosition(umv::kLowerBody);
+}
+
+void UmvRobot::DefaultTargets(std::span<double> targets) const {
+  const umv::Action a = sim_.NominalAction(0.0);
+  std::copy(a.begin(), a.end(), targets.begin());
+}
+
+int UmvRobot::JointLimitViolations() const {
+  const auto& a = sim_.params().actuators;
+  const std::array<const umv::PositionActuatorParams*, 3> joints = {&a.upper_body, &a.lower_body,
+                                                                    &a.fork};
+  int n = 0;
+  for (int i = 0; i < umv::kNumPositionJoints; ++i) {
+    const double q = sim_.JointPosition(static_cast<umv::Actuator>(i));
+    const auto& p = *joints[static_cast<std::size_t>(i)];
+    // the stops are soft by a hair: count only a real excursion
+    if (q < p.lower_limit - 1e-3 || q > p.upper_limit + 1e-3) ++n;
+  }
+  return n;
+}
+
+bool UmvRobot::Airborne() const {
+  return !sim_.front_wheel_state().in_contact && !sim_.rear_wheel_state().in_contact;
+}
+
+}  // namespace rl

@@ -1,0 +1,356 @@
+#include "rl/tasks/lineride.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace rl {
+namespace {
+
+double HeadingYaw(const Quat& q) {
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+double RollOf(const Quat& q) {
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  return std::atan2(R(2, 1), R(2, 2));
+}
+
+double Sample(Rng& rng, const Range& r) { return rng.Uniform(r.min, r.max); }
+
+double SampleScale(Rng& rng, const RandomRange& r, bool randomize) {
+  return randomize && r.enabled ? rng.Uniform(r.min, r.max) : 1.0;
+}
+
+}  // namespace
+
+const std::vector<std::string>& RewardTermNames() {
+  static const std::vector<std::string> names = {
+      "line",          "key_orientation",  "sequence_orientation", "stunt_success",
+      "speed_tracking", "yaw_rate_tracking", "posture_tracking",    "action_smoothness",
+      "fork_velocity", "contact_force",    "joint_limits",         "speed_limit",
+      "termination"};
+  return names;
+}
+
+LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
+                         const TaskConfig& config, const LineRideOptions& options)
+    : robot_(std::move(robot)),
+      stunt_(std::move(stunt)),
+      config_(config),
+      options_(options),
+      dt_(robot_->policy_dt()),
+      max_steps_(static_cast<int>(std::lround(config.episode.length_s / robot_->policy_dt()))),
+      tracker_(*stunt_) {
+  // the observation layout is the paper's: 3 joint positions, 4 velocities, 4 actions,
+  // 2 posture entries; another robot needs a layout of its own
+  if (robot_->num_joint_positions() != 3 || robot_->num_joint_velocities() != 4 ||
+      robot_->num_actions() != 4 || robot_->num_posture() != 2)
+    throw std::invalid_argument("LineRideEnv: the robot does not fit the 25-number observation");
+  ValidateTaskConfig(config_, "task configuration");
+  robot_->DefaultTargets(default_targets_);
+  Reset(1);
+}
+
+void LineRideEnv::SampleCommands(bool all) {
+  const auto& c = config_.commands;
+  if (all || time_ >= next_speed_) {
+    command_.speed = Sample(rng_, c.speed);
+    next_speed_ = time_ + Sample(rng_, c.speed_interval);
+  }
+  if (all || time_ >= next_yaw_rate_) {
+    command_.yaw_rate = Sample(rng_, c.yaw_rate);
+    next_yaw_rate_ = time_ + Sample(rng_, c.yaw_rate_interval);
+  }
+  if (all || time_ >= next_posture_) {
+    command_.posture = {Sample(rng_, c.posture), Sample(rng_, c.posture)};
+    next_posture_ = time_ + Sample(rng_, c.posture_interval);
+  }
+}
+
+void LineRideEnv::Reset(std::uint64_t seed) {
+  rng_.Seed(seed);
+  const auto& dr = config_.randomization;
+  const bool rand = options_.randomize;
+  // the episode's physics and start
+  randomization_.mass_scale = SampleScale(rng_, dr.mass, rand);
+  randomization_.friction_scale = SampleScale(rng_, dr.friction, rand);
+  randomization_.motor_strength = SampleScale(rng_, dr.motor_strength, rand);
+  randomization_.gain_scale = SampleScale(rng_, dr.gains, rand);
+  randomization_.action_delay_steps = rand && dr.action_delay ? rng_.UniformInt(0, 1) : 0;
+  RobotStart start;
+  start.yaw = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
+  start.speed = Sample(rng_, config_.episode.initial_speed);
+  robot_->Reset(start, randomization_);
+
+  // modes, commands and timers
+  time_ = 0.0;
+  steps_ = 0;
+  mode_ = Mode::kDriving;
+  tracker_.Abort();
+  attempts_ = 0;
+  if (options_.auto_commands) SampleCommands(true);
+  next_switch_ = Sample(rng_, config_.episode.switch_s);
+  next_kick_ = Sample(rng_, dr.kick_interval);
+  last_action_.fill(0.0f);
+  terms_.fill(0.0);
+  stats_ = EpisodeStats{};
+  stats_.term_sums.assign(kNumRewardTerms, 0.0);
+  events_.clear();
+  ComputeObservation();
+}
+
+void LineRideEnv::SetCommand(const DrivingCommand& command) { command_ = command; }
+
+bool LineRideEnv::TriggerStunt() {
+  if (mode_ == Mode::kStunt) return false;
+  StartStunt();
+  return true;
+}
+
+void LineRideEnv::StartStunt() {
+  const BaseState b = robot_->base();
+  trigger_position_ = b.position;
+  trigger_yaw_ = HeadingYaw(b.orientation);
+  trigger_time_ = time_;
+  mode_ = Mode::kStunt;
+  tracker_.Start(StuntOrientation());
+  ++stats_.stunts_triggered;
+  if (options_.record_events) {
+    StuntEvent e;
+    e.type = StuntEvent::Type::kTriggered;
+    e.time = time_;
+    e.attempt = attempts_;
+    events_.push_back(e);
+  }
+}
+
+void LineRideEnv::EndStunt(bool success, StuntFailure failure, int waypoint, int key,
+                           double theta) {
+  if (success) ++stats_.stunts_succeeded;
+  if (options_.record_events) {
+    StuntEvent e;
+    e.type = success ? StuntEvent::Type::kSucceeded : StuntEvent::Type::kFailed;
+    e.time = time_;
+    e.attempt = attempts_;
+    e.waypoint = waypoint;
+    e.key = key;
+    e.theta = theta;
+    e.failure = failure;
+    e.metrics = tracker_.metrics();
+    events_.push_back(e);
+  }
+  tracker_.Abort();
+  ++attempts_;
+  mode_ = Mode::kDriving;
+  next_switch_ = time_ + Sample(rng_, config_.episode.switch_s);
+}
+
+Vec3 LineRideEnv::StuntPosition() const {
+  const Eigen::AngleAxisd unyaw(-trigger_yaw_, Vec3::UnitZ());
+  return unyaw * (robot_->base().position - trigger_position_);
+}
+
+Quat LineRideEnv::StuntOrientation() const {
+  return Quat(Eigen::AngleAxisd(-trigger_yaw_, Vec3::UnitZ())) * robot_->base().orientation;
+}
+
+EnvStep LineRideEnv::Step(std::span<const float> action) {
+  const auto& w = config_.rewards;
+  const auto& dr = config_.randomization;
+  EnvStep out;
+  terms_.fill(0.0);
+
+  // policy action -> robot targets
+  std::array<float, 4> a{};
+  std::array<double, 4> targets{};
+  const float clip = static_cast<float>(config_.actions.clip);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!std::isfinite(action[i]))
+      throw std::invalid_argument("LineRideEnv::Step: non-finite action " + std::to_string(i));
+    a[i] = std::clamp(action[i], -clip, clip);
+    targets[i] = default_targets_[i] + config_.actions.scale[i] * static_cast<double>(a[i]);
+  }
+  const bool healthy = robot_->Step(targets);
+  time_ += dt_;
+  ++steps_;
+
+  if (!healthy) {
+    // a blow-up ends the episode; the robot is reset by the next Reset
+    if (mode_ == Mode::kStunt) EndStunt(false, StuntFailure::kBlowUp, -1, -1, 0.0);
+    out.terminated = true;
+  } else {
+    // pushes
+    if (options_.randomize && dr.kicks && time_ >= next_kick_) {
+      robot_->Kick(Vec3(rng_.Uniform(-dr.kick_speed, dr.kick_speed),
+                        rng_.Uniform(-dr.kick_speed, dr.kick_speed), 0.0));
+      next_kick_ = time_ + Sample(rng_, dr.kick_interval);
+    }
+    const BaseState b = robot_->base();
+    const double yaw = HeadingYaw(b.orientation);
+    const double speed = b.linear_velocity.dot(Vec3(std::cos(yaw), std::sin(yaw), 0.0));
+    const double yaw_rate = b.angular_velocity.z();
+
+    // regularization, both modes (per second)
+    double smooth = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double d = static_cast<double>(a[i] - last_action_[i]);
+      smooth += d * d;
+    }
+    const double over_force = std::max(robot_->MaxContactForce() - w.contact_force_threshold, 0.0);
+    const double over_speed =
+        std::max(b.linear_velocity.head<2>().norm() - w.speed_limit_threshold, 0.0);
+    const double steer = robot_->SteeringRate();
+    terms_[kActionSmoothnessTerm] = w.action_smoothness * smooth * dt_;
+    terms_[kForkVelocityTerm] = w.fork_velocity * steer * steer * dt_;
+    terms_[kContactForceTerm] = w.contact_force * over_force * over_force * dt_;
+    terms_[kJointLimitsTerm] = w.joint_limits * robot_->JointLimitViolations() * dt_;
+    terms_[kSpeedLimitTerm] = w.speed_limit * over_speed * over_speed * dt_;
+
+    if (options_.auto_commands) SampleCommands(false);
+    if (mode_ == Mode::kDriving) {
+      // driving mode: command tracking, falls, and the trigger
+      std::array<double, 2> posture{};
+      robot_->ReadPosture(posture);
+      const double dv = speed - command_.speed;
+      const double dw = yaw_rate - command_.yaw_rate;
+      const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
+      terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-dv * dv) * dt_;
+      terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-dw * dw) * dt_;
+      terms_[kPostureTrackingTerm] =
+          w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1)) * dt_;
+      ++stats_.driving_steps;
+      stats_.speed_error_sum += std::abs(dv);
+      stats_.yaw_rate_error_sum += std::abs(dw);
+      if (robot_->BodyOnGround() || std::abs(RollOf(b.orientation)) > config_.episode.fall_roll) {
+        ++stats_.falls;
+        out.terminated = true;
+      } else if (options_.auto_trigger && time_ >= next_switch_) {
+        StartStunt();
+      }
+    } else {
+      // stunt mode: the guideline, key orientations and their terminations
+      const StuntStep s =
+          tracker_.Update(StuntPosition(), StuntOrientation(), robot_->Airborne(), dt_);
+      terms_[kLineTerm] = w.line * s.line;
+      terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
+      terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
+      if (options_.record_events) {
+        for (int k = 0; k < s.waypoints_reached; ++k) {
+          StuntEvent e;
+          e.type = StuntEvent::Type::kWaypointReached;
+          e.time = time_;
+          e.attempt = attempts_;
+          e.waypoint = tracker_.metrics().waypoints_reached - s.waypoints_reached + k + 1;
+          events_.push_back(e);
+        }
+        if (s.key_orientations_met > 0) {
+          StuntEvent e;
+          e.type = StuntEvent::Type::kKeyOrientationMet;
+          e.time = time_;
+          e.attempt = attempts_;
+          e.key = tracker_.metrics().key_orientations_met - 1;
+          events_.push_back(e);
+        }
+      }
+      if (s.failure != StuntFailure::kNone) {
+        EndStunt(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
+        out.terminated = true;
+      } else if (s.finished) {
+        terms_[kStuntSuccessTerm] = w.stunt_success;
+        EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
+      } else if (robot_->BodyOnGround()) {
+        ++stats_.falls;
+        EndStunt(false, StuntFailure::kFall, tracker_.goal(), -1, 0.0);
+        out.terminated = true;
+      } else if (time_ - trigger_time_ > config_.episode.stunt_timeout_s) {
+        EndStunt(false, StuntFailure::kTimeout, tracker_.goal(), -1, 0.0);
+        out.terminated = true;
+      }
+    }
+  }
+
+  // the episode's end
+  if (!out.terminated && options_.time_limit && steps_ >= max_steps_) {
+    out.time_out = true;
+    if (mode_ == Mode::kStunt) EndStunt(false, StuntFailure::kEpisodeEnd, tracker_.goal(), -1, 0.0);
+  }
+  if (out.terminated) terms_[kTerminationTerm] = w.termination;
+
+  double reward = 0.0;
+  for (int k = 0; k < kNumRewardTerms; ++k) {
+    reward += terms_[static_cast<std::size_t>(k)];
+    stats_.term_sums[static_cast<std::size_t>(k)] += terms_[static_cast<std::size_t>(k)];
+  }
+  out.reward = static_cast<float>(reward);
+  stats_.total_return += reward;
+  stats_.length = steps_;
+  stats_.time_out = out.time_out;
+  last_action_ = a;
+  if (healthy) ComputeObservation();
+  return out;
+}
+
+void LineRideEnv::ComputeObservation() {
+  const auto& dr = config_.randomization;
+  const bool noise = options_.randomize && dr.observation_noise;
+  const BaseState b = robot_->base();
+  const Eigen::Matrix3d R = b.orientation.toRotationMatrix();
+  std::array<double, 3> q{};
+  std::array<double, 4> qd{};
+  robot_->ReadJoints(q, qd);
+  const Vec3 ang_vel = R.transpose() * b.angular_velocity;
+  const Vec3 gravity = R.transpose() * Vec3(0, 0, -1);
+
+  // proprioception with the paper's observation noise
+  auto put = [&](int i, double v) { obs_[static_cast<std::size_t>(i)] = static_cast<float>(v); };
+  for (int i = 0; i < 3; ++i)
+    put(Obs::kJointPos + i, q[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_pos) : 0.0));
+  for (int i = 0; i < 4; ++i)
+    put(Obs::kJointVel + i, qd[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_vel) : 0.0));
+  for (int i = 0; i < 3; ++i)
+    put(Obs::kAngVel + i,
+        ang_vel[i] + (noise ? rng_.Uniform(-dr.noise_ang_vel, dr.noise_ang_vel) : 0.0));
+  for (int i = 0; i < 3; ++i)
+    put(Obs::kGravity + i,
+        gravity[i] + (noise ? rng_.Uniform(-dr.noise_gravity, dr.noise_gravity) : 0.0));
+  for (int i = 0; i < 4; ++i) obs_[static_cast<std::size_t>(Obs::kLastAction + i)] = last_action_[static_cast<std::size_t>(i)];
+
+  // mode, commands (masked in stunt mode) and x_stunt (zero in driving mode)
+  const bool stunt = mode_ == Mode::kStunt;
+  put(Obs::kMode, stunt ? 1.0 : 0.0);
+  put(Obs::kSpeedCmd, stunt ? 0.0 : command_.speed);
+  put(Obs::kYawRateCmd, stunt ? 0.0 : command_.yaw_rate);
+  put(Obs::kPostureCmd, stunt ? 0.0 : command_.posture[0]);
+  put(Obs::kPostureCmd + 1, stunt ? 0.0 : command_.posture[1]);
+  const Vec3 x = stunt ? StuntPosition() : Vec3::Zero();
+  for (int i = 0; i < 3; ++i) put(Obs::kStuntPos + i, x[i]);
+
+  // privileged state for the critic
+  auto priv = [&](int i, double v) {
+    privileged_[static_cast<std::size_t>(i)] = static_cast<float>(v);
+  };
+  const Vec3 lin_vel = R.transpose() * b.linear_velocity;
+  for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kLinVel + i, lin_vel[i]);
+  priv(PrivilegedObs::kHeight, b.position.z());
+  const Vec3 goal =
+      stunt ? Vec3(stunt_->waypoints[static_cast<std::size_t>(tracker_.goal())].p - x) : Vec3::Zero();
+  for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kGoal + i, goal[i]);
+  priv(PrivilegedObs::kTraveled, stunt ? tracker_.traveled() : 0.0);
+  priv(PrivilegedObs::kBudget, stunt ? tracker_.distance_budget() : 0.0);
+  priv(PrivilegedObs::kSequenceTheta, stunt ? tracker_.sequence_theta() : 0.0);
+  priv(PrivilegedObs::kFriction, randomization_.friction_scale);
+  priv(PrivilegedObs::kMass, randomization_.mass_scale);
+  priv(PrivilegedObs::kMotor, randomization_.motor_strength);
+  priv(PrivilegedObs::kDelay, randomization_.action_delay_steps);
+  priv(PrivilegedObs::kAirborne, robot_->Airborne() ? 1.0 : 0.0);
+}
+
+void LineRideEnv::Observe(std::span<float> obs, std::span<float> privileged) const {
+  std::copy(obs_.begin(), obs_.end(), obs.begin());
+  std::copy(privileged_.begin(), privileged_.end(), privileged.begin());
+}
+
+}  // namespace rl

@@ -1,0 +1,224 @@
+#include "rl/tasks/stunt_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace rl {
+namespace {
+
+constexpr double kPitchProbeHeight = 0.15;  // the paper's "pitch at 15 cm" [m]
+constexpr std::size_t kNearestWindow = 40;  // dense samples searched each way per step
+
+// distance from x to segment [a, b]
+double SegmentDistance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double u = len2 > 0 ? std::clamp((x - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + u * ab - x).norm();
+}
+
+}  // namespace
+
+std::string_view StuntFailureName(StuntFailure f) {
+  switch (f) {
+    case StuntFailure::kNone: return "none";
+    case StuntFailure::kMissedWaypoint: return "missed_waypoint";
+    case StuntFailure::kKeyOrientation: return "key_orientation";
+    case StuntFailure::kSequenceDiverged: return "sequence_diverged";
+    case StuntFailure::kSequenceIncomplete: return "sequence_incomplete";
+    case StuntFailure::kFall: return "fall";
+    case StuntFailure::kTimeout: return "timeout";
+    case StuntFailure::kEpisodeEnd: return "episode_end";
+    case StuntFailure::kBlowUp: return "blow_up";
+  }
+  return "unknown";
+}
+
+StuntTracker::StuntTracker(const StuntSpec& spec) : spec_(spec) {
+  if (spec.waypoints.empty())
+    throw std::invalid_argument("StuntTracker: stunt '" + spec.name + "' has no waypoints");
+}
+
+void StuntTracker::Start(const Quat& orientation) {
+  active_ = true;
+  goal_ = 0;
+  x_prev_ = Vec3::Zero();
+  goal_distance_ = spec_.waypoints[0].p.norm();
+  traveled_ = 0.0;
+  key_cursor_ = 0;
+  metrics_ = StuntMetrics{};
+  metrics_.waypoints_total = static_cast<int>(spec_.waypoints.size());
+  distance_sum_ = 0.0;
+  distance_count_ = 0;
+  nearest_ = 0;
+  was_airborne_ = false;
+  z_prev_ = 0.0;
+  // a sequence at the very start of the list begins right away
+  EnterSequenceTarget(orientation);
+}
+
+bool StuntTracker::in_sequence() const {
+  return key_cursor_ < spec_.key_orientations.size() &&
+         spec_.key_orientations[key_cursor_].kind == KeyOrientationKind::kSequence;
+}
+
+double StuntTracker::distance_budget() const {
+  return spec_.waypoints[static_cast<std::size_t>(goal_)].d - traveled_;
+}
+
+void StuntTracker::Fail(StuntStep& out, StuntFailure f) {
+  out.failure = f;
+  active_ = false;
+}
+
+// on entering a sequence target: theta starts at the distance to it
+void StuntTracker::EnterSequenceTarget(const Quat& q) {
+  if (in_sequence()) {
+    theta_prev_ = OrientationDistance(q, spec_.key_orientations[key_cursor_].q);
+    theta_min_ = theta_prev_;
+  }
+}
+
+// waypoint `waypoint` was just reached: resolve the position-based key orientations on it
+void StuntTracker::ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out) {
+  const auto& keys = spec_.key_orientations;
+  // a sequence still running when a later position-based key's waypoint comes is incomplete
+  if (in_sequence()) {
+    for (std::size_t k = key_cursor_; k < keys.size(); ++k) {
+      if (keys[k].kind == KeyOrientationKind::kPosition) {
+        if (keys[k].waypoint <= waypoint) {
+          out.failed_key = static_cast<int>(key_cursor_);
+          out.failed_theta = theta_prev_;
+          Fail(out, StuntFailure::kSequenceIncomplete);
+        }
+        break;
+      }
+    }
+    return;
+  }
+  while (key_cursor_ < keys.size() && keys[key_cursor_].kind == KeyOrientationKind::kPosition &&
+         keys[key_cursor_].waypoint == waypoint) {
+    const KeyOrientation& key = keys[key_cursor_];
+    const double theta = OrientationDistance(q, key.q);
+    if (theta > key.threshold) {
+      out.failed_key = static_cast<int>(key_cursor_);
+      out.failed_theta = theta;
+      Fail(out, StuntFailure::kKeyOrientation);
+      return;
+    }
+    out.key_orientation += std::exp(-theta);
+    ++out.key_orientations_met;
+    ++metrics_.key_orientations_met;
+    ++key_cursor_;
+    EnterSequenceTarget(q);
+  }
+}
+
+StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, double dt) {
+  StuntStep out;
+  if (!active_) return out;
+  const auto& wps = spec_.waypoints;
+  const int last = static_cast<int>(wps.size()) - 1;
+
+  // line reward toward the goal of the start of the step, and the traveled distance
+  const double distance = (x - wps[static_cast<std::size_t>(goal_)].p).norm();
+  out.line = -(distance - goal_distance_);
+  goal_distance_ = distance;
+  traveled_ += (x - x_prev_).norm();
+  x_prev_ = x;
+  UpdateMetrics(x, q, airborne, dt);
+
+  // sequence-based key orientation: progress toward the active target
+  if (in_sequence()) {
+    const auto& key = spec_.key_orientations[key_cursor_];
+    const double theta = OrientationDistance(q, key.q);
+    out.sequence = -(theta - theta_prev_);
+    theta_prev_ = theta;
+    theta_min_ = std::min(theta_min_, theta);
+    if (theta > theta_min_ + key.tolerance) {
+      out.failed_key = static_cast<int>(key_cursor_);
+      out.failed_theta = theta;
+      Fail(out, StuntFailure::kSequenceDiverged);
+      return out;
+    }
+    if (theta < key.advance) {
+      ++key_cursor_;
+      EnterSequenceTarget(q);
+    }
+  }
+
+  // the goal advances while the base is inside the margin of it
+  while (active_ && goal_distance_ < spec_.margin) {
+    ++out.waypoints_reached;
+    ++metrics_.waypoints_reached;
+    ResolveWaypoint(goal_, q, out);
+    if (!active_) return out;
+    if (goal_ == last) {
+      out.finished = true;
+      active_ = false;
+      return out;
+    }
+    ++goal_;
+    goal_distance_ = (x - wps[static_cast<std::size_t>(goal_)].p).norm();
+  }
+
+  // traveled-distance termination: past d_goal without having reached p_goal
+  if (traveled_ > wps[static_cast<std::size_t>(goal_)].d) {
+    out.failed_waypoint = goal_;
+    Fail(out, StuntFailure::kMissedWaypoint);
+  }
+  return out;
+}
+
+void StuntTracker::Abort() { active_ = false; }
+
+void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, double dt) {
+  StuntMetrics& m = metrics_;
+  m.duration += dt;
+  m.traveled = traveled_;
+  const Vec3 rpy = RollPitchYawDegFromQuat(q);
+  m.final_yaw_deg = rpy.z();
+
+  // pitch when the rise falls through 15 cm after an apex above it
+  if (!m.pitch_at_15cm_valid && m.apex_height >= kPitchProbeHeight && z_prev_ >= kPitchProbeHeight &&
+      x.z() < kPitchProbeHeight) {
+    m.pitch_at_15cm_deg = rpy.y();
+    m.pitch_at_15cm_valid = true;
+  }
+  m.apex_height = std::max(m.apex_height, x.z());
+  z_prev_ = x.z();
+
+  // the longest flight: from the last contact to the next one
+  if (airborne && !was_airborne_) {
+    takeoff_ = x;
+    takeoff_time_ = m.duration;
+  }
+  if (!airborne && was_airborne_) {
+    m.airborne_length = std::max(m.airborne_length, (x - takeoff_).head<2>().norm());
+    m.airborne_time = std::max(m.airborne_time, m.duration - takeoff_time_);
+  }
+  was_airborne_ = airborne;
+
+  // distance to the dense guideline, searched near last step's nearest sample
+  const auto& pts = spec_.dense.points;
+  if (pts.size() >= 2) {
+    const std::size_t lo = nearest_ > kNearestWindow ? nearest_ - kNearestWindow : 0;
+    const std::size_t hi = std::min(pts.size() - 2, nearest_ + kNearestWindow);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = lo; i <= hi; ++i) {
+      const double d = SegmentDistance(x, pts[i], pts[i + 1]);
+      if (d < best) {
+        best = d;
+        nearest_ = i;
+      }
+    }
+    distance_sum_ += best;
+    ++distance_count_;
+    m.mean_distance = distance_sum_ / distance_count_;
+    m.max_distance = std::max(m.max_distance, best);
+  }
+}
+
+}  // namespace rl

@@ -1,0 +1,427 @@
+// rl/tasks: rewards and terminations on synthetic base trajectories (no physics), then the
+// LineRides environment on the simulated UMV: modes, masking, observation layout, domain
+// randomization ranges, and thread-count-independent vectorized stepping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "rl/config.h"
+#include "rl/robots/umv_robot.h"
+#include "rl/tasks/lineride.h"
+#include "rl/tasks/stunt_tracker.h"
+#include "rl/vec_env.h"
+
+namespace rl {
+namespace {
+
+constexpr double kDt = 0.02;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// a straight guideline along x with waypoints at 1, 2, ... m (d_i = i)
+StuntSpec StraightStunt(int n, double margin = 0.3) {
+  StuntSpec s;
+  s.name = "Straight";
+  s.margin = margin;
+  std::vector<Vec3> pts = {Vec3::Zero()};
+  for (int i = 1; i <= n; ++i) {
+    s.waypoints.push_back({Vec3(i, 0, 0), static_cast<double>(i)});
+    pts.push_back(Vec3(i, 0, 0));
+  }
+  s.dense = PolylineCurve(pts);
+  return s;
+}
+
+Quat Pitch(double deg) { return QuatFromRollPitchYawDeg(0, deg, 0); }
+
+TEST(StuntTrackerTest, MovingTenCentimetresTowardTheGoalGivesPointOne) {
+  const StuntSpec spec = StraightStunt(2);
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  EXPECT_NEAR(t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt).line, 0.1, 1e-12);
+  EXPECT_NEAR(t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt).line, 0.0, 1e-12);
+  // moving away costs the same amount
+  EXPECT_NEAR(t.Update(Vec3(0.0, 0, 0), Quat::Identity(), false, kDt).line, -0.1, 1e-12);
+  EXPECT_NEAR(t.traveled(), 0.2, 1e-12);
+}
+
+TEST(StuntTrackerTest, GoalAdvancesExactlyInsideTheMargin) {
+  const StuntSpec spec = StraightStunt(2, 0.25);  // 0.25 and 0.75 are exact in binary
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  StuntStep s = t.Update(Vec3(0.75, 0, 0), Quat::Identity(), false, kDt);  // distance 0.25
+  EXPECT_EQ(s.waypoints_reached, 0);
+  EXPECT_EQ(t.goal(), 0);
+  s = t.Update(Vec3(std::nextafter(0.75, 1.0), 0, 0), Quat::Identity(), false, kDt);
+  EXPECT_EQ(s.waypoints_reached, 1);
+  EXPECT_EQ(t.goal(), 1);
+  // the line term of the next step is measured to the new goal
+  s = t.Update(Vec3(1.0, 0, 0), Quat::Identity(), false, kDt);
+  EXPECT_NEAR(s.line, 0.25, 1e-12);
+  s = t.Update(Vec3(1.8, 0, 0), Quat::Identity(), false, kDt);
+  EXPECT_TRUE(s.finished);
+  EXPECT_FALSE(t.active());
+  EXPECT_EQ(t.metrics().waypoints_reached, 2);
+}
+
+TEST(StuntTrackerTest, TraveledDistanceTerminatesOnTheFirstStepPastDi) {
+  const StuntSpec spec = StraightStunt(2);
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  // sideways, never near p_1 (d_1 = 1 m), in exact steps of 0.125 m
+  for (int i = 1; i <= 8; ++i) {
+    const StuntStep s = t.Update(Vec3(0, 0.125 * i, 0), Quat::Identity(), false, kDt);
+    ASSERT_EQ(s.failure, StuntFailure::kNone) << "step " << i << " traveled " << t.traveled();
+  }
+  EXPECT_EQ(t.traveled(), 1.0);  // d_t == d_1: not yet past it
+  const StuntStep s = t.Update(Vec3(0, 1.125, 0), Quat::Identity(), false, kDt);
+  EXPECT_EQ(s.failure, StuntFailure::kMissedWaypoint);
+  EXPECT_EQ(s.failed_waypoint, 0);
+  EXPECT_FALSE(t.active());
+}
+
+StuntSpec WithPositionKey(double pitch_deg, double threshold) {
+  StuntSpec spec = StraightStunt(2);
+  KeyOrientation k;
+  k.kind = KeyOrientationKind::kPosition;
+  k.waypoint = 0;
+  k.q = Pitch(pitch_deg);
+  k.threshold = threshold;
+  spec.key_orientations.push_back(k);
+  return spec;
+}
+
+TEST(StuntTrackerTest, PositionKeyOrientationRewardsExpMinusTheta) {
+  const StuntSpec spec = WithPositionKey(17.0, 0.5);
+  for (const double off_deg : {0.0, 10.0, 20.0}) {
+    StuntTracker t(spec);
+    t.Start(Quat::Identity());
+    const StuntStep s = t.Update(Vec3(0.9, 0, 0), Pitch(17.0 + off_deg), false, kDt);
+    ASSERT_EQ(s.failure, StuntFailure::kNone) << off_deg;
+    EXPECT_EQ(s.key_orientations_met, 1);
+    EXPECT_NEAR(s.key_orientation, std::exp(-off_deg * kDeg), 1e-9) << off_deg;
+  }
+  // beyond the threshold (0.5 rad = 28.6 deg): terminate
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  const StuntStep s = t.Update(Vec3(0.9, 0, 0), Pitch(17.0 + 30.0), false, kDt);
+  EXPECT_EQ(s.failure, StuntFailure::kKeyOrientation);
+  EXPECT_EQ(s.failed_key, 0);
+  EXPECT_NEAR(s.failed_theta, 30.0 * kDeg, 1e-9);
+}
+
+TEST(OrientationTest, ThetaIsTwiceTheAcosOfTheQuaternionDot) {
+  EXPECT_NEAR(OrientationDistance(Pitch(0), Pitch(90)), std::numbers::pi / 2, 1e-12);
+  EXPECT_NEAR(OrientationDistance(Pitch(10), Pitch(-20)), 30.0 * kDeg, 1e-12);
+  const Quat q = Pitch(40);
+  EXPECT_NEAR(OrientationDistance(q, Quat(-q.coeffs())), 0.0, 1e-7);
+}
+
+// start key (identity) at waypoint 0, then pitch targets 90 and 180, end key at waypoint 1
+StuntSpec WithSequence() {
+  StuntSpec spec = StraightStunt(2);
+  KeyOrientation start;
+  start.waypoint = 0;
+  start.threshold = 0.5;
+  spec.key_orientations.push_back(start);
+  for (const double deg : {90.0, 180.0}) {
+    KeyOrientation k;
+    k.kind = KeyOrientationKind::kSequence;
+    k.q = Pitch(deg);
+    k.advance = 0.35;
+    k.tolerance = 0.1;
+    spec.key_orientations.push_back(k);
+  }
+  KeyOrientation end;
+  end.waypoint = 1;
+  end.q = Pitch(180);
+  end.threshold = 0.5;
+  spec.key_orientations.push_back(end);
+  return spec;
+}
+
+TEST(StuntTrackerTest, SequenceRewardsProgressAdvancesAndTerminatesWhenThetaGrows) {
+  const StuntSpec spec = WithSequence();
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  // reach waypoint 0 upright: the start key is met and the sequence begins (target 90)
+  StuntStep s = t.Update(Vec3(0.9, 0, 0), Quat::Identity(), false, kDt);
+  ASSERT_EQ(s.key_orientations_met, 1);
+  EXPECT_NEAR(t.sequence_theta(), 90.0 * kDeg, 1e-9);
+  // pitch up 20 degrees: reward = the 20 degrees of progress
+  s = t.Update(Vec3(0.9, 0, 0), Pitch(20), false, kDt);
+  EXPECT_NEAR(s.sequence, 20.0 * kDeg, 1e-9);
+  // within 0.35 rad of 90: advance to 180 (theta is then 180 - 75 degrees)
+  s = t.Update(Vec3(0.9, 0, 0), Pitch(75), false, kDt);
+  EXPECT_NEAR(s.sequence, 55.0 * kDeg, 1e-9);
+  EXPECT_NEAR(t.sequence_theta(), 105.0 * kDeg, 1e-9);
+  // falling back by less than the tolerance (0.1 rad = 5.7 deg) is allowed ...
+  s = t.Update(Vec3(0.9, 0, 0), Pitch(70), false, kDt);
+  EXPECT_EQ(s.failure, StuntFailure::kNone);
+  EXPECT_NEAR(s.sequence, -5.0 * kDeg, 1e-9);
+  // ... by more, it terminates
+  s = t.Update(Vec3(0.9, 0, 0), Pitch(68), false, kDt);
+  EXPECT_EQ(s.failure, StuntFailure::kSequenceDiverged);
+  EXPECT_EQ(s.failed_key, 2);
+}
+
+TEST(StuntTrackerTest, SequenceNotDoneByItsEndWaypointFails) {
+  const StuntSpec spec = WithSequence();
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  ASSERT_EQ(t.Update(Vec3(0.9, 0, 0), Quat::Identity(), false, kDt).key_orientations_met, 1);
+  const StuntStep s = t.Update(Vec3(1.9, 0, 0), Pitch(5), false, kDt);
+  EXPECT_EQ(s.failure, StuntFailure::kSequenceIncomplete);
+}
+
+TEST(StuntTrackerTest, MetricsOfAHop) {
+  // a parabola 0.4 m high over x in [0.5, 1.5], airborne in between, nose up 10 deg; the
+  // guideline is the same path, so the base follows it exactly
+  auto height = [](double x) {
+    return x > 0.5 && x < 1.5 ? 0.4 * (1.0 - std::pow((x - 1.0) / 0.5, 2)) : 0.0;
+  };
+  std::vector<Vec3> path = {Vec3::Zero()};
+  for (int i = 1; i <= 40; ++i) path.emplace_back(0.05 * i, 0.0, height(0.05 * i));
+  StuntSpec spec;
+  spec.margin = 0.3;
+  spec.dense = PolylineCurve(path);
+  spec.waypoints = ResampleByArcLength(spec.dense, 8);
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  StuntStep s;
+  for (std::size_t i = 1; i < path.size() && t.active(); ++i)
+    s = t.Update(path[i], Pitch(10), path[i].z() > 0, kDt);
+  const StuntMetrics& m = t.metrics();
+  EXPECT_TRUE(s.finished);
+  EXPECT_NEAR(m.apex_height, 0.4, 1e-9);
+  EXPECT_TRUE(m.pitch_at_15cm_valid);
+  EXPECT_NEAR(m.pitch_at_15cm_deg, 10.0, 1e-9);
+  EXPECT_NEAR(m.airborne_length, 1.5 - 0.55, 1e-9);  // first airborne sample to landing
+  EXPECT_NEAR(m.max_distance, 0.0, 1e-9);
+  EXPECT_NEAR(m.traveled, spec.dense.length(), 0.3);  // finished within the last margin
+}
+
+// ---- the environment on the UMV -------------------------------------------------------
+
+std::shared_ptr<const StuntSpec> ShortStunt() {
+  return std::make_shared<const StuntSpec>(StraightStunt(3, 0.3));
+}
+
+std::unique_ptr<LineRideEnv> MakeEnv(const LineRideOptions& options,
+                                     const TaskConfig& config = {}) {
+  return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}), ShortStunt(),
+                                       config, options);
+}
+
+TEST(LineRideEnvTest, ObservationLayout) {
+  LineRideOptions o;
+  o.randomize = false;
+  auto env = MakeEnv(o);
+  env->Reset(7);
+  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  env->Observe(obs, priv);
+  EXPECT_EQ(Obs::kSize, 25);
+  EXPECT_EQ(Obs::kStuntPos + 3, Obs::kSize);
+  const auto& sim = static_cast<UmvRobot&>(env->robot()).sim();
+  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 0], static_cast<float>(sim.JointPosition(umv::kUpperBody)));
+  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 1], static_cast<float>(sim.JointPosition(umv::kLowerBody)));
+  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 2], static_cast<float>(sim.JointPosition(umv::kFork)));
+  EXPECT_FLOAT_EQ(obs[Obs::kJointVel + 3], static_cast<float>(sim.JointVelocity(umv::kRearWheel)));
+  EXPECT_NEAR(obs[Obs::kGravity + 2], -1.0f, 1e-5f);
+  EXPECT_EQ(obs[Obs::kMode], 0.0f);
+  EXPECT_FLOAT_EQ(obs[Obs::kSpeedCmd], static_cast<float>(env->command().speed));
+  EXPECT_FLOAT_EQ(obs[Obs::kYawRateCmd], static_cast<float>(env->command().yaw_rate));
+  EXPECT_FLOAT_EQ(obs[Obs::kPostureCmd + 1], static_cast<float>(env->command().posture[1]));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(obs[Obs::kStuntPos + i], 0.0f);
+  EXPECT_NEAR(priv[PrivilegedObs::kHeight], sim.ReadSensors().base_position.z(), 1e-6);
+  // the previous action is observed
+  const std::vector<float> a = {0.25f, -0.5f, 0.125f, 1.0f};
+  (void)env->Step(a);
+  env->Observe(obs, priv);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(obs[Obs::kLastAction + i], a[static_cast<std::size_t>(i)]);
+}
+
+TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
+  LineRideOptions o;
+  o.randomize = false;
+  auto env = MakeEnv(o);
+  env->Reset(11);
+  const double t_switch = env->next_switch();
+  EXPECT_GE(t_switch, 2.0);
+  EXPECT_LE(t_switch, 5.0);
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.3f};
+  while (env->mode() == Mode::kDriving) {
+    const double before = env->time();
+    ASSERT_FALSE(env->Step(drive).done()) << "fell at " << env->time();
+    if (env->mode() == Mode::kStunt) {
+      // the first step whose end time reaches t_switch
+      EXPECT_GE(env->time(), t_switch);
+      EXPECT_LT(before, t_switch);
+    }
+  }
+  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  env->Observe(obs, priv);
+  EXPECT_EQ(obs[Obs::kMode], 1.0f);
+  EXPECT_EQ(obs[Obs::kSpeedCmd], 0.0f);
+  EXPECT_EQ(obs[Obs::kYawRateCmd], 0.0f);
+  EXPECT_EQ(obs[Obs::kPostureCmd], 0.0f);
+  EXPECT_EQ(obs[Obs::kPostureCmd + 1], 0.0f);
+  EXPECT_NE(env->command().posture[0], 0.0);  // masked in the observation, still held
+  // rolling forward in stunt mode: x_stunt grows along the trigger heading
+  for (int i = 0; i < 10; ++i) (void)env->Step(drive);
+  env->Observe(obs, priv);
+  if (env->mode() == Mode::kStunt) {
+    EXPECT_GT(obs[Obs::kStuntPos], 0.01f);
+    EXPECT_NEAR(obs[Obs::kStuntPos + 1], 0.0f, 0.05f);
+  }
+}
+
+TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  o.record_events = true;
+  auto env = MakeEnv(o);
+  env->Reset(3);
+  env->SetCommand({1.0, 0.0, {0.5, 0.5}});
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (int i = 0; i < 200; ++i) ASSERT_FALSE(env->Step(drive).done());
+  EXPECT_EQ(env->mode(), Mode::kDriving);  // no trigger without TriggerStunt
+  EXPECT_TRUE(env->TriggerStunt());
+  EXPECT_FALSE(env->TriggerStunt());  // refused while a stunt runs
+  EXPECT_EQ(env->events().back().type, StuntEvent::Type::kTriggered);
+  // the per-term sums add up to the return
+  double sum = 0.0;
+  for (double v : env->episode().term_sums) sum += v;
+  EXPECT_NEAR(sum, env->episode().total_return, 1e-9);
+  EXPECT_GT(env->episode().term_sums[kSpeedTrackingTerm], 0.0);
+  EXPECT_EQ(RewardTermNames().size(), static_cast<std::size_t>(kNumRewardTerms));
+}
+
+TEST(LineRideEnvTest, RandomizationStaysInsideAndCoversItsRanges) {
+  LineRideOptions o;
+  auto env = MakeEnv(o);
+  const TaskConfig c;
+  double mass_lo = 9, mass_hi = 0, fr_lo = 9, fr_hi = 0, ms_lo = 9, ms_hi = 0, g_lo = 9, g_hi = 0;
+  int delays[2] = {0, 0};
+  double v_lo = 9, v_hi = -9;
+  for (std::uint64_t seed = 0; seed < 300; ++seed) {
+    env->Reset(DeriveSeed(5, seed));
+    const PhysicsRandomization& r = env->randomization();
+    mass_lo = std::min(mass_lo, r.mass_scale);
+    mass_hi = std::max(mass_hi, r.mass_scale);
+    fr_lo = std::min(fr_lo, r.friction_scale);
+    fr_hi = std::max(fr_hi, r.friction_scale);
+    ms_lo = std::min(ms_lo, r.motor_strength);
+    ms_hi = std::max(ms_hi, r.motor_strength);
+    g_lo = std::min(g_lo, r.gain_scale);
+    g_hi = std::max(g_hi, r.gain_scale);
+    ++delays[r.action_delay_steps];
+    v_lo = std::min(v_lo, env->command().speed);
+    v_hi = std::max(v_hi, env->command().speed);
+    ASSERT_GE(env->command().yaw_rate, c.commands.yaw_rate.min);
+    ASSERT_LE(env->command().yaw_rate, c.commands.yaw_rate.max);
+  }
+  auto covers = [](double lo, double hi, const RandomRange& r) {
+    const double w = r.max - r.min;
+    return lo >= r.min && hi <= r.max && lo < r.min + 0.05 * w && hi > r.max - 0.05 * w;
+  };
+  EXPECT_TRUE(covers(mass_lo, mass_hi, c.randomization.mass)) << mass_lo << " " << mass_hi;
+  EXPECT_TRUE(covers(fr_lo, fr_hi, c.randomization.friction)) << fr_lo << " " << fr_hi;
+  EXPECT_TRUE(covers(ms_lo, ms_hi, c.randomization.motor_strength));
+  EXPECT_TRUE(covers(g_lo, g_hi, c.randomization.gains));
+  EXPECT_GT(delays[0], 100);
+  EXPECT_GT(delays[1], 100);
+  EXPECT_GE(v_lo, -1.0);
+  EXPECT_LE(v_hi, 2.0);
+  EXPECT_LT(v_lo, -0.9);
+  EXPECT_GT(v_hi, 1.9);
+  // switching a row off pins it
+  TaskConfig off;
+  off.randomization.mass.enabled = false;
+  auto env2 = MakeEnv(o, off);
+  env2->Reset(99);
+  EXPECT_EQ(env2->randomization().mass_scale, 1.0);
+}
+
+TEST(LineRideEnvTest, ObservationNoiseHasThePapersScale) {
+  // every row off but the observation noise: the observation minus the true value is noise
+  TaskConfig only_noise;
+  only_noise.randomization.kicks = false;
+  only_noise.randomization.mass.enabled = only_noise.randomization.friction.enabled = false;
+  only_noise.randomization.motor_strength.enabled = only_noise.randomization.gains.enabled = false;
+  only_noise.randomization.action_delay = false;
+  LineRideOptions on;
+  auto env = MakeEnv(on, only_noise);
+  double sum2 = 0.0;
+  int n = 0;
+  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  for (std::uint64_t seed = 0; seed < 400; ++seed) {
+    env->Reset(seed);
+    env->Observe(obs, priv);
+    const auto& sim = static_cast<UmvRobot&>(env->robot()).sim();
+    const double d = obs[Obs::kJointVel] - sim.JointVelocity(umv::kUpperBody);
+    sum2 += d * d;
+    ++n;
+    const double g = obs[Obs::kGravity] - sim.ReadSensors().gravity_in_base.x();
+    ASSERT_LE(std::abs(g), 0.015 + 1e-6);
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / n), 0.1, 0.015);  // N(0, 0.1) rad/s
+}
+
+TEST(VecEnvTest, BitIdenticalWhateverTheThreadCount) {
+  auto make = [](int) -> std::unique_ptr<Env> {
+    LineRideOptions o;
+    return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}),
+                                         ShortStunt(), TaskConfig{}, o);
+  };
+  constexpr int kEnvs = 6, kSteps = 150;
+  auto run = [&](int threads) {
+    VecEnv v(kEnvs, make, threads, 1234);
+    std::vector<float> actions(kEnvs * 4);
+    std::vector<float> trace;
+    int dones = 0;
+    for (int t = 0; t < kSteps; ++t) {
+      for (std::size_t i = 0; i < actions.size(); ++i)
+        actions[i] = static_cast<float>(0.5 * std::sin(0.37 * t + 1.3 * static_cast<double>(i)));
+      v.Step(actions);
+      trace.insert(trace.end(), v.obs().begin(), v.obs().end());
+      trace.insert(trace.end(), v.rewards().begin(), v.rewards().end());
+      for (auto d : v.dones()) dones += d;
+    }
+    return std::make_pair(trace, dones);
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  const auto three = run(3);
+  ASSERT_EQ(one.first.size(), two.first.size());
+  EXPECT_TRUE(one.first == two.first);
+  EXPECT_TRUE(one.first == three.first);
+  EXPECT_EQ(one.second, two.second);
+  EXPECT_GT(one.second, 0);  // random actions fall: auto-reset was exercised
+}
+
+TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
+  const std::string text =
+      common::ReadFile("configs/lineride.yaml", "the task config", "run from the source tree");
+  EXPECT_EQ(FormatTaskConfig(ParseTaskConfig(text, "configs/lineride.yaml")),
+            FormatTaskConfig(TaskConfig{}));
+  auto error = [](const std::string& yaml) {
+    try {
+      ParseTaskConfig(yaml, "c.yaml");
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("task:\n  rewards:\n    lin: 1\n").substr(0, 44),
+            "c.yaml: task.rewards.lin: unknown key (known");
+  EXPECT_EQ(error("task:\n  episode:\n    switch_s: {min: 6, max: 5}\n"),
+            "c.yaml: task.episode.switch_s.min (6) must not exceed task.episode.switch_s.max (5)");
+  EXPECT_EQ(error("task:\n  randomization:\n    kicks: maybe\n"),
+            "c.yaml: task.randomization.kicks: expected true or false, got \"maybe\"");
+}
+
+}  // namespace
+}  // namespace rl
