@@ -13,6 +13,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(UMV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
 option(UMV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(UMV_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+# AVX2 and FMA (x86-64-v3) make the float32 networks several times faster. It must apply to
+# every target alike: Eigen aligns its vectorizable members (a Quaterniond inside UmvSim)
+# by the instruction set, so mixing flags changes struct layouts between libraries. Not
+# -march=native: its AVX-512 makes valgrind die with SIGILL (NOTES.md).
+option(UMV_X86_64_V3 "Build for x86-64-v3 (AVX2, FMA)" ON)
+if(UMV_X86_64_V3 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=x86-64-v3)
+endif()
 
 # Warnings for the project's own targets only (added per target by umv_set_warnings).
 function(umv_set_warnings target)

@@ -10,3 +10,8 @@ add_executable(bench_env bench_env.cc)
 target_link_libraries(bench_env PRIVATE umv_rl benchmark::benchmark)
 target_compile_definitions(bench_env PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_env)
+
+add_executable(bench_train bench_train.cc)
+target_link_libraries(bench_train PRIVATE umv_rl benchmark::benchmark)
+target_compile_definitions(bench_train PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+umv_set_warnings(bench_train)

@@ -1,3 +1,4 @@
-add_executable(umv main.cc)
+file(GLOB UMV_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(umv ${UMV_CLI_SOURCES})
 target_link_libraries(umv PRIVATE umv_rl umv_model CLI11::CLI11 spdlog::spdlog fmt::fmt)
 umv_set_warnings(umv)

@@ -1,4 +1,4 @@
-// umv: the LineRides-CPU command line. Verbs: sim, params, guideline.
+// umv: the LineRides-CPU command line. Verbs: sim, params, guideline, export.
 // Exit codes: 0 success, 1 runtime failure (e.g. a simulation blow-up), 2 bad input
 // (unknown option, malformed or out-of-range file).
 #include <CLI/CLI.hpp>
@@ -15,6 +15,10 @@
 #include "umv_model/params.h"
 #include "umv_model/scripted.h"
 #include "umv_model/umv.h"
+
+// verbs registered from their own files; their work runs in CLI11 callbacks inside parse()
+void AddExportCommand(CLI::App& app);  // export_cmd.cc
+void AddTrainCommand(CLI::App& app);   // train_cmd.cc
 
 namespace {
 
@@ -229,19 +233,22 @@ int main(int argc, char** argv) {
       "show", "Print a stunt's waypoints, arc lengths and key orientations");
   guideline_show_cmd->add_option("FILE", guideline_show_path, "stunt file (YAML)")->required();
 
+  AddExportCommand(app);
+  AddTrainCommand(app);
+
+  // one try for parsing and running: verbs with callbacks throw out of app.parse()
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
-  }
-
-  try {
     if (*sim_cmd) return Sim(sim_opts);
     if (*check_cmd) return ParamsCheck(check_path);
     if (*show_cmd) return ParamsShow(show_path);
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
+    if (app.got_subcommand("export") || app.got_subcommand("train"))
+      return kExitOk;  // done by their callbacks
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
   } catch (const umv::ParamError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;

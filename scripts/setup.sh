@@ -13,6 +13,8 @@ PACKAGES=(
   libspdlog-dev libfmt-dev                     # logging and formatting
   googletest libgtest-dev libgmock-dev         # tests
   libbenchmark-dev                             # benchmarks
+  libonnx-dev libprotobuf-dev                  # umv export --onnx (rl/src/onnx_export.cc)
+  python3-onnx python3-numpy                   # its test: ONNX checker, numpy evaluation
   libmujoco-dev libqhull-dev                   # MuJoCo: comparison benchmark only (its CMake
                                                # config names libqhull-dev's include folder)
 )

@@ -82,7 +82,8 @@ TEST(ParamsTest, MalformedFilesNameFileKeyAndFix) {
   EXPECT_EQ(ErrorOf("actuators:\n  fork:\n    lower_limit: 0.5\n    upper_limit: 0.2\n"),
             "bad.yaml: actuators.fork.lower_limit (0.5) must be below upper_limit (0.2)");
   EXPECT_EQ(ErrorOf("mass: [1, 2]\n"),
-            "bad.yaml: mass: expected a value or a section, got a list");
+            "bad.yaml: mass: expected a section with the keys frame, fork, front_wheel, "
+            "rear_wheel, boing_lower, boing_upper, got a list");
   EXPECT_EQ(ErrorOf("- 1\n- 2\n"),
             "bad.yaml: expected a map of sections at the top level");
   EXPECT_NE(ErrorOf("mass: {frame: 1\n").find("bad.yaml: not valid YAML (line"),

@@ -8,6 +8,7 @@
 
 #include "rl/config.h"
 #include "rl/robots/umv_robot.h"
+#include "rl/runner.h"
 #include "rl/tasks/lineride.h"
 #include "rl/tasks/stunt_tracker.h"
 #include "rl/vec_env.h"
@@ -403,9 +404,8 @@ TEST(VecEnvTest, BitIdenticalWhateverTheThreadCount) {
 }
 
 TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
-  const std::string text =
-      common::ReadFile("configs/lineride.yaml", "the task config", "run from the source tree");
-  EXPECT_EQ(FormatTaskConfig(ParseTaskConfig(text, "configs/lineride.yaml")),
+  // the task section of the shipped training configuration is the compiled-in default
+  EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task),
             FormatTaskConfig(TaskConfig{}));
   auto error = [](const std::string& yaml) {
     try {

@@ -21,11 +21,10 @@ void Flatten(const YAML::Node& node, const std::string& prefix, const std::strin
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     if (it->second.IsMap()) {
       Flatten(it->second, key, origin, out);
-    } else if (it->second.IsScalar()) {
-      out[key] = it->second;
+    } else if (it->second.IsScalar() || it->second.IsSequence()) {
+      out[key] = it->second;  // lists only fit list fields: Assign checks
     } else {
-      throw ConfigError(origin + ": " + key + ": expected a value or a section, got " +
-                        (it->second.IsSequence() ? "a list" : "nothing"));
+      throw ConfigError(origin + ": " + key + ": expected a value or a section, got nothing");
     }
   }
 }
@@ -34,11 +33,16 @@ std::string TypeName(const Field& f) {
   if (std::holds_alternative<double*>(f.value)) return "a number";
   if (std::holds_alternative<int*>(f.value)) return "a whole number";
   if (std::holds_alternative<bool*>(f.value)) return "true or false";
+  if (std::holds_alternative<std::vector<int>*>(f.value)) return "a list of whole numbers";
   return "a string";
 }
 
 void Assign(const Field& f, const YAML::Node& node, const std::string& origin) {
-  const std::string text = node.Scalar();
+  const bool is_list = std::holds_alternative<std::vector<int>*>(f.value);
+  if (node.IsSequence() != is_list)
+    throw ConfigError(origin + ": " + f.key + ": expected " + TypeName(f) + ", got " +
+                      (node.IsSequence() ? "a list" : "\"" + node.Scalar() + "\""));
+  const std::string text = node.IsScalar() ? node.Scalar() : "[...]";
   try {
     if (auto* d = std::get_if<double*>(&f.value)) {
       **d = node.as<double>();
@@ -48,6 +52,14 @@ void Assign(const Field& f, const YAML::Node& node, const std::string& origin) {
       **i = node.as<int>();
     } else if (auto* b = std::get_if<bool*>(&f.value)) {
       **b = node.as<bool>();
+    } else if (auto* l = std::get_if<std::vector<int>*>(&f.value)) {
+      std::vector<int> values;
+      for (const auto& item : node) {
+        const double v = item.as<double>();
+        if (v != std::floor(v)) throw YAML::BadConversion(item.Mark());
+        values.push_back(item.as<int>());
+      }
+      **l = values;
     } else {
       *std::get<std::string*>(f.value) = text;
     }
@@ -86,6 +98,18 @@ void ParseFields(const std::string& yaml_text, const Fields& fields, const std::
   for (const auto& [key, node] : values) {
     auto it = by_key.find(key);
     if (it == by_key.end()) {
+      // a section given a value or a list
+      std::string section_keys;
+      for (const auto& f : fields)
+        if (f.key.rfind(key + ".", 0) == 0) {
+          const std::string rest = f.key.substr(key.size() + 1);
+          const std::string first = rest.substr(0, rest.find('.'));
+          if (section_keys.find(first) == std::string::npos)
+            section_keys += (section_keys.empty() ? "" : ", ") + first;
+        }
+      if (!section_keys.empty())
+        throw ConfigError(origin + ": " + key + ": expected a section with the keys " +
+                          section_keys + ", got " + (node.IsSequence() ? "a list" : "a value"));
       // suggest the keys of the same section
       const std::string section = key.substr(0, key.rfind('.') + 1);
       std::string known;
@@ -104,6 +128,16 @@ void ParseFields(const std::string& yaml_text, const Fields& fields, const std::
 void CheckFieldRanges(const Fields& fields, const std::string& origin) {
   for (const Field& f : fields) {
     double v = 0.0;
+    if (auto* l = std::get_if<std::vector<int>*>(&f.value)) {
+      if ((*l)->empty())
+        throw ConfigError(origin + ": " + f.key + ": the list must not be empty");
+      for (int item : **l)
+        if (item < f.min || item > f.max)
+          throw ConfigError(origin + ": " + f.key + ": entry " + std::to_string(item) +
+                            " is out of range [" + FormatNumber(f.min) + ", " +
+                            FormatNumber(f.max) + "]");
+      continue;
+    }
     if (auto* d = std::get_if<double*>(&f.value))
       v = **d;
     else if (auto* i = std::get_if<int*>(&f.value))
@@ -144,7 +178,12 @@ std::string FormatFields(const Fields& fields, const std::string& header) {
       value = std::to_string(**i);
     else if (auto* b = std::get_if<bool*>(&f.value))
       value = **b ? "true" : "false";
-    else
+    else if (auto* l = std::get_if<std::vector<int>*>(&f.value)) {
+      value = "[";
+      for (std::size_t k = 0; k < (*l)->size(); ++k)
+        value += (k ? ", " : "") + std::to_string((**l)[k]);
+      value += "]";
+    } else
       value = "\"" + *std::get<std::string*>(f.value) + "\"";
     std::string line = std::string(2 * parts.size(), ' ') + leaf + ": " + value;
     if (line.size() < 40) line.resize(40, ' ');

@@ -654,6 +654,9 @@ StepStatus World::Step() {
       m.touched_ground[static_cast<std::size_t>(owner.body)] = 1;
   }
   dJointGroupEmpty(m.contact_group);
+  // keep every quaternion at a fixed point of ODE's normalisation, so that a snapshot
+  // restores to exactly the live state and taking one changes nothing
+  for (dBodyID b : m.bodies) SetCanonicalQuaternion(b, dBodyGetQuaternion(b));
   time_ += config_.dt;
   ++steps_;
   if (!StateIsHealthy()) {
@@ -663,7 +666,7 @@ StepStatus World::Step() {
   return StepStatus::kOk;
 }
 
-WorldState World::Snapshot() {
+WorldState World::Snapshot() const {
   WorldState s;
   s.time = time_;
   s.steps = steps_;
@@ -671,7 +674,6 @@ WorldState World::Snapshot() {
   for (std::size_t i = 0; i < impl_->bodies.size(); ++i) {
     dBodyID b = impl_->bodies[i];
     BodyState& out = s.bodies[i];
-    SetCanonicalQuaternion(b, dBodyGetQuaternion(b));
     const dReal* p = dBodyGetPosition(b);
     const dReal* q = dBodyGetQuaternion(b);
     const dReal* v = dBodyGetLinearVel(b);

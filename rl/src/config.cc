@@ -110,7 +110,7 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
 
 TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin) {
   TaskConfig c;
-  common::ParseFields(yaml_text, TaskFields(c), origin, "configs/lineride.yaml");
+  common::ParseFields(yaml_text, TaskFields(c), origin, "configs/train.yaml");
   ValidateTaskConfig(c, origin);
   return c;
 }

@@ -76,4 +76,24 @@ void VecEnv::Step(std::span<const float> actions) {
     if (dones_[k]) finished_.push_back(done_stats_[k]);
 }
 
+void VecEnv::SaveState(BinaryWriter& out) const {
+  out.Put<std::uint64_t>(envs_.size());
+  out.PutVector(episodes_);
+  out.PutVector(obs_);
+  out.PutVector(privileged_);
+  for (const auto& e : envs_) e->SaveState(out);
+}
+
+void VecEnv::LoadState(BinaryReader& in) {
+  const auto n = in.Get<std::uint64_t>();
+  if (n != envs_.size())
+    throw std::invalid_argument("VecEnv::LoadState: the state has " + std::to_string(n) +
+                                " environments, this run " + std::to_string(envs_.size()));
+  episodes_ = in.GetVector<std::uint64_t>();
+  obs_ = in.GetVector<float>();
+  privileged_ = in.GetVector<float>();
+  for (auto& e : envs_) e->LoadState(in);
+  finished_.clear();
+}
+
 }  // namespace rl

@@ -334,7 +334,7 @@ Vec3 UmvSim::CenterOfMass() const {
   return sum / total;
 }
 
-UmvState UmvSim::Snapshot() { return {world_->Snapshot(), pending_, state_applied_}; }
+UmvState UmvSim::Snapshot() const { return {world_->Snapshot(), pending_, state_applied_}; }
 
 void UmvSim::Restore(const UmvState& state) {
   world_->Restore(state.world);

@@ -21,8 +21,8 @@ class ConfigError : public std::runtime_error {
 /// One configuration value bound to a member.
 struct Field {
   std::string key;                                       ///< e.g. "actuators.fork.kp"
-  std::variant<double*, int*, bool*, std::string*> value;
-  double min = 0.0;  ///< inclusive range for numbers (ignored for bool and string)
+  std::variant<double*, int*, bool*, std::string*, std::vector<int>*> value;
+  double min = 0.0;  ///< inclusive range for numbers and list entries (not bool, string)
   double max = 0.0;
   std::string unit;  ///< "m", "kg", "-", ...
   std::string doc;

@@ -194,10 +194,9 @@ class World {
   std::int64_t steps() const { return steps_; }
   const Health& health() const { return health_; }
 
-  /// The full state. It first moves each body's quaternion to a fixed point of ODE's
-  /// normalisation (at most the last bit changes), so that Restore() reproduces the
-  /// future bit for bit.
-  WorldState Snapshot();
+  /// The full state. Step() keeps each body's quaternion at a fixed point of ODE's
+  /// normalisation, so Restore() of a snapshot reproduces the future bit for bit.
+  WorldState Snapshot() const;
   /// Restores a snapshot of this world in place (same bodies). Pending forces and the
   /// outputs of the last step (contact forces, ground touches) are cleared.
   void Restore(const WorldState& state);

@@ -1,6 +1,6 @@
 // Configuration of the LineRides task: episode and modes, driving commands, reward
 // weights, domain randomization, action scaling. Defaults follow the paper's tables
-// (DESIGN.md has the corrected formulas); configs/lineride.yaml ships the same values.
+// (DESIGN.md has the corrected formulas); configs/train.yaml ships the same values.
 #pragma once
 
 #include <array>

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "rl/binary_io.h"
+
 namespace rl {
 
 /// What one step of an environment returns.
@@ -48,6 +50,10 @@ class Env {
   virtual void Observe(std::span<float> obs, std::span<float> privileged) const = 0;
   /// Stats of the episode so far (complete after a done step, before Reset).
   virtual const EpisodeStats& episode() const = 0;
+
+  /// The whole environment state, for checkpoints (LoadState reproduces the future).
+  virtual void SaveState(BinaryWriter& out) const = 0;
+  virtual void LoadState(BinaryReader& in) = 0;
 };
 
 }  // namespace rl

@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 #include <span>
 
+#include "rl/binary_io.h"
+
 namespace rl {
 
 /// Base state in the world frame (x forward at reset, z up).
@@ -74,6 +76,11 @@ class Robot {
   virtual bool BodyOnGround() const = 0;
   /// True when no wheel or foot touches the ground.
   virtual bool Airborne() const = 0;
+
+  /// The full simulation state and randomization, for checkpoints: LoadState of a saved
+  /// state reproduces the future bit for bit.
+  virtual void SaveState(BinaryWriter& out) const = 0;
+  virtual void LoadState(BinaryReader& in) = 0;
 };
 
 }  // namespace rl

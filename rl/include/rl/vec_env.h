@@ -49,6 +49,12 @@ class VecEnv {
   const Env& env(int i) const { return *envs_[static_cast<std::size_t>(i)]; }
   int threads() const { return pool_.size(); }
 
+  /// All environments, episode counters and current observations, for checkpoints.
+  void SaveState(BinaryWriter& out) const;
+  /// Restores SaveState's data; throws TruncatedError or std::invalid_argument when it
+  /// does not fit (another number of environments).
+  void LoadState(BinaryReader& in);
+
  private:
   void ResetEnv(int i);
   void ObserveInto(std::size_t k);  // env k's observation into its rows of obs_/privileged_

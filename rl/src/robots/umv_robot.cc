@@ -93,4 +93,29 @@ bool UmvRobot::Airborne() const {
   return !sim_.front_wheel_state().in_contact && !sim_.rear_wheel_state().in_contact;
 }
 
+void UmvRobot::SaveState(BinaryWriter& out) const {
+  out.Put(sim_.randomization());
+  const umv::UmvState st = sim_.Snapshot();
+  out.PutVector(st.world.bodies);
+  out.Put(st.world.time);
+  out.Put(st.world.steps);
+  out.Put(st.pending);
+  out.Put(st.applied);
+  out.Put(max_contact_force_);
+  out.Put(body_on_ground_);
+}
+
+void UmvRobot::LoadState(BinaryReader& in) {
+  sim_.SetRandomization(in.Get<umv::Randomization>());
+  umv::UmvState st;
+  st.world.bodies = in.GetVector<engine::BodyState>();
+  st.world.time = in.Get<double>();
+  st.world.steps = in.Get<std::int64_t>();
+  st.pending = in.Get<umv::Action>();
+  st.applied = in.Get<umv::Action>();
+  sim_.Restore(st);
+  max_contact_force_ = in.Get<double>();
+  body_on_ground_ = in.Get<bool>();
+}
+
 }  // namespace rl

@@ -348,6 +348,65 @@ void LineRideEnv::ComputeObservation() {
   priv(PrivilegedObs::kAirborne, robot_->Airborne() ? 1.0 : 0.0);
 }
 
+void LineRideEnv::SaveState(BinaryWriter& out) const {
+  robot_->SaveState(out);
+  tracker_.SaveState(out);
+  out.Put(rng_.state());
+  out.Put(randomization_);
+  out.Put(mode_);
+  out.Put(time_);
+  out.Put(steps_);
+  out.Put(command_);
+  for (double t : {next_speed_, next_yaw_rate_, next_posture_, next_switch_, next_kick_,
+                   trigger_time_, trigger_yaw_})
+    out.Put(t);
+  out.PutArray(trigger_position_.data(), 3);
+  out.Put(attempts_);
+  out.Put(last_action_);
+  out.Put(terms_);
+  out.Put(stats_.total_return);
+  out.Put(stats_.length);
+  out.PutVector(stats_.term_sums);
+  for (int v : {stats_.stunts_triggered, stats_.stunts_succeeded, stats_.falls,
+                stats_.driving_steps})
+    out.Put(v);
+  out.Put(stats_.time_out);
+  out.Put(stats_.speed_error_sum);
+  out.Put(stats_.yaw_rate_error_sum);
+  out.Put(obs_);
+  out.Put(privileged_);
+}
+
+void LineRideEnv::LoadState(BinaryReader& in) {
+  robot_->LoadState(in);
+  tracker_.LoadState(in);
+  rng_.set_state(in.Get<std::array<std::uint64_t, 4>>());
+  randomization_ = in.Get<PhysicsRandomization>();
+  mode_ = in.Get<Mode>();
+  time_ = in.Get<double>();
+  steps_ = in.Get<int>();
+  command_ = in.Get<DrivingCommand>();
+  for (double* t : {&next_speed_, &next_yaw_rate_, &next_posture_, &next_switch_, &next_kick_,
+                    &trigger_time_, &trigger_yaw_})
+    *t = in.Get<double>();
+  in.GetArray(trigger_position_.data(), 3);
+  attempts_ = in.Get<int>();
+  last_action_ = in.Get<std::array<float, 4>>();
+  terms_ = in.Get<std::array<double, kNumRewardTerms>>();
+  stats_.total_return = in.Get<double>();
+  stats_.length = in.Get<int>();
+  stats_.term_sums = in.GetVector<double>();
+  for (int* v : {&stats_.stunts_triggered, &stats_.stunts_succeeded, &stats_.falls,
+                 &stats_.driving_steps})
+    *v = in.Get<int>();
+  stats_.time_out = in.Get<bool>();
+  stats_.speed_error_sum = in.Get<double>();
+  stats_.yaw_rate_error_sum = in.Get<double>();
+  obs_ = in.Get<std::array<float, Obs::kSize>>();
+  privileged_ = in.Get<std::array<float, PrivilegedObs::kSize>>();
+  events_.clear();
+}
+
 void LineRideEnv::Observe(std::span<float> obs, std::span<float> privileged) const {
   std::copy(obs_.begin(), obs_.end(), obs.begin());
   std::copy(privileged_.begin(), privileged_.end(), privileged.begin());

@@ -221,4 +221,42 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
   }
 }
 
+void StuntTracker::SaveState(BinaryWriter& out) const {
+  out.Put(active_);
+  out.Put(goal_);
+  out.Put(goal_distance_);
+  out.Put(traveled_);
+  out.PutArray(x_prev_.data(), 3);
+  out.Put<std::uint64_t>(key_cursor_);
+  out.Put(theta_prev_);
+  out.Put(theta_min_);
+  out.Put(metrics_);
+  out.Put(distance_sum_);
+  out.Put(distance_count_);
+  out.Put<std::uint64_t>(nearest_);
+  out.Put(was_airborne_);
+  out.Put(z_prev_);
+  out.PutArray(takeoff_.data(), 3);
+  out.Put(takeoff_time_);
+}
+
+void StuntTracker::LoadState(BinaryReader& in) {
+  active_ = in.Get<bool>();
+  goal_ = in.Get<int>();
+  goal_distance_ = in.Get<double>();
+  traveled_ = in.Get<double>();
+  in.GetArray(x_prev_.data(), 3);
+  key_cursor_ = in.Get<std::uint64_t>();
+  theta_prev_ = in.Get<double>();
+  theta_min_ = in.Get<double>();
+  metrics_ = in.Get<StuntMetrics>();
+  distance_sum_ = in.Get<double>();
+  distance_count_ = in.Get<int>();
+  nearest_ = in.Get<std::uint64_t>();
+  was_airborne_ = in.Get<bool>();
+  z_prev_ = in.Get<double>();
+  in.GetArray(takeoff_.data(), 3);
+  takeoff_time_ = in.Get<double>();
+}
+
 }  // namespace rl

@@ -117,8 +117,8 @@ class UmvSim {
   /// Centre of mass of the whole robot [m].
   Vec3 CenterOfMass() const;
 
-  /// The full state (see engine::World::Snapshot, which may touch the last bit).
-  UmvState Snapshot();
+  /// The full state; Restore() of it reproduces the future bit for bit.
+  UmvState Snapshot() const;
   void Restore(const UmvState& state);
 
   /// Test-only: holds the frame's roll at 0 with an angular motor about the heading,

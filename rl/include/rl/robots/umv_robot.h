@@ -36,6 +36,8 @@ class UmvRobot final : public Robot {
   double SteeringRate() const override { return sim_.JointVelocity(umv::kFork); }
   bool BodyOnGround() const override { return body_on_ground_; }
   bool Airborne() const override;
+  void SaveState(BinaryWriter& out) const override;
+  void LoadState(BinaryReader& in) override;
 
   umv::UmvSim& sim() { return sim_; }
   const umv::UmvSim& sim() const { return sim_; }

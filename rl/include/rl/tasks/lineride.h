@@ -113,6 +113,8 @@ class LineRideEnv final : public Env {
   EnvStep Step(std::span<const float> action) override;
   void Observe(std::span<float> obs, std::span<float> privileged) const override;
   const EpisodeStats& episode() const override { return stats_; }
+  void SaveState(BinaryWriter& out) const override;
+  void LoadState(BinaryReader& in) override;
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
   bool TriggerStunt();

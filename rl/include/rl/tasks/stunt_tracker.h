@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "rl/binary_io.h"
 #include "rl/guideline.h"
 
 namespace rl {
@@ -80,6 +81,10 @@ class StuntTracker {
   double sequence_theta() const { return in_sequence() ? theta_prev_ : 0.0; }
   const StuntMetrics& metrics() const { return metrics_; }
   const StuntSpec& spec() const { return spec_; }
+
+  /// Everything that changes during an attempt, for checkpoints.
+  void SaveState(BinaryWriter& out) const;
+  void LoadState(BinaryReader& in);
 
  private:
   bool in_sequence() const;

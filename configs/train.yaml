@@ -1,4 +1,4 @@
-# LineRides task configuration. Units in the comments; keys left out keep their defaults.
+# LineRides-CPU training configuration (umv train). Units in the comments; keys left out keep their defaults.
 
 task:
   episode:
@@ -80,3 +80,35 @@ task:
     scale_lower_body: 0.5                # [rad] lower-body target = nominal + scale * a
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
+
+ppo:
+  actor_hidden: [64, 64]               # [-] actor hidden layer sizes (ELU)
+  critic_hidden: [64, 64]              # [-] critic hidden layer sizes (ELU)
+  init_noise_std: 1                      # [-] initial action standard deviation
+  steps_per_env: 24                      # [-] rollout steps per environment and iteration
+  epochs: 5                              # [-] passes over each rollout
+  mini_batches: 4                        # [-] mini-batches per epoch
+  clip: 0.2                              # [-] surrogate and value clipping
+  gamma: 0.99                            # [-] discount
+  lambda: 0.95                           # [-] GAE lambda
+  value_coef: 1                          # [-] value loss weight
+  entropy_coef: 0.005                    # [-] entropy bonus weight
+  learning_rate: 0.001                   # [-] initial learning rate
+  schedule: "adaptive"                   # [-] adaptive (from the KL) or fixed
+  desired_kl: 0.01                       # [-] target KL of the adaptive schedule
+  lr_factor: 1.5                         # [-] adaptive schedule step
+  lr_min: 1e-05                          # [-] adaptive schedule lower bound
+  lr_max: 0.01                           # [-] adaptive schedule upper bound
+  max_grad_norm: 1                       # [-] gradient-norm clipping
+  clipped_value_loss: true               # [-] clip the value loss
+  normalize_advantages: true             # [-] normalize advantages per rollout
+  normalize_observations: true           # [-] empirical observation normalization
+
+runner:
+  num_envs: 256                          # [-] parallel environments
+  iterations: 1500                       # [-] iterations of the run
+  threads: 2                             # [-] worker threads
+  seed: 1                                # [-] random seed of the run
+  checkpoint_every: 50                   # [-] iterations between checkpoints
+  time_budget_s: 0                       # [s] stop after this wall time, 0 = none
+  driving_only: false                    # [-] never trigger the stunt

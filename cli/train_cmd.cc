@@ -1,0 +1,155 @@
+// umv train: PPO training of one stunt's policy (driving mode plus stunt mode), with a
+// progress line, a JSON-lines log, atomic checkpoints, Ctrl-C / SIGTERM checkpointing and
+// bit-exact --resume.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "common/fields.h"
+#include "rl/runner.h"
+#include "umv_model/params.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// set by SIGINT/SIGTERM; the runner checks it after each iteration (a signal handler can
+// only reach a lock-free global)
+std::atomic<bool> g_stop_requested{false};
+extern "C" void RequestStop(int) { g_stop_requested = true; }
+
+struct TrainOptions {
+  std::string stunt, out, config = "configs/train.yaml", params, resume;
+  int envs = 0, iterations = 0, seed = -1, threads = 0, checkpoint_every = 0;
+  double time_budget = -1.0;
+  bool driving_only = false;
+};
+
+std::string Duration(double s) {
+  if (s < 0 || !std::isfinite(s)) return "?";
+  const long t = static_cast<long>(s);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t % 3600) / 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+void RunTrain(const TrainOptions& o) {
+  const bool resuming = !o.resume.empty();
+  if (resuming && (!o.stunt.empty() || !o.out.empty()))
+    throw common::ConfigError("umv train: --resume DIR continues a run; do not give --stunt or --out");
+  if (!resuming && (o.stunt.empty() || o.out.empty()))
+    throw common::ConfigError("umv train: give --stunt FILE and --out DIR (or --resume DIR)");
+  const std::string dir = resuming ? o.resume : o.out;
+
+  // what the run is: a new one from the options, or the one saved in DIR
+  rl::TrainConfig config;
+  std::string stunt = o.stunt, params_file = o.params;
+  if (resuming) {
+    const std::string run = common::ReadFile(dir + "/run.json", "the run description",
+                                             "is " + dir + " a run directory of umv train?");
+    const auto j = nlohmann::json::parse(run, nullptr, false);
+    if (j.is_discarded() || !j.contains("stunt"))
+      throw common::ConfigError(dir + "/run.json: not a run description (expected {\"stunt\": ...})");
+    stunt = j["stunt"].get<std::string>();
+    params_file = j.value("params", std::string());
+    config = rl::LoadTrainConfig(dir + "/config.yaml");
+  } else {
+    if (fs::exists(dir + "/checkpoint.bin"))
+      throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
+                                " or choose another --out");
+    config = rl::LoadTrainConfig(o.config);
+  }
+  // command-line overrides of the common knobs
+  auto& r = config.runner;
+  if (o.envs > 0) r.num_envs = o.envs;
+  if (o.iterations > 0) r.iterations = o.iterations;
+  if (o.seed >= 0) r.seed = o.seed;
+  if (o.threads > 0) r.threads = o.threads;
+  if (o.checkpoint_every > 0) r.checkpoint_every = o.checkpoint_every;
+  if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
+  if (o.driving_only) r.driving_only = true;
+  const umv::UmvParams params = params_file.empty() ? umv::UmvParams{} : umv::LoadParams(params_file);
+
+  rl::OnPolicyRunner runner(config, stunt, params, dir);
+  if (resuming) {
+    runner.Resume();
+    fmt::print("resumed {} at iteration {} ({} env steps)\n", dir, runner.iteration(),
+               runner.env_steps());
+  } else {
+    nlohmann::json run = {{"stunt", stunt}, {"params", params_file}};
+    common::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+  }
+  fmt::print("training {} on {} envs, {} threads, {} iterations of {} steps; log {}/log.jsonl\n",
+             runner.ExportPolicy().stunt, r.num_envs, r.threads, r.iterations,
+             config.ppo.steps_per_env, dir);
+
+  std::signal(SIGINT, RequestStop);
+  std::signal(SIGTERM, RequestStop);
+  const bool tty = isatty(STDOUT_FILENO) != 0;
+  double rate = 0.0;  // smoothed env steps/s for the ETA
+  try {
+    runner.Learn(&g_stop_requested, [&](const rl::IterationLog& it) {
+      rate = rate == 0.0 ? it.steps_per_s : 0.9 * rate + 0.1 * it.steps_per_s;
+      const double remaining = static_cast<double>(r.iterations - it.iteration) *
+                               config.ppo.steps_per_env * r.num_envs / rate;
+      fmt::print("{}it {}/{} | {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | stunt "
+                 "{:.0f}% ({}/{}) | lr {:.1e}{}",
+                 tty ? "\r" : "", it.iteration, r.iterations, it.steps_per_s / 1e3,
+                 Duration(remaining), it.mean_return, it.mean_length,
+                 100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
+                 it.ppo.learning_rate, tty ? "   " : "\n");
+      std::fflush(stdout);
+    });
+  } catch (const rl::NonFiniteError& e) {
+    throw std::runtime_error(
+        std::string(e.what()) + " at iteration " + std::to_string(runner.iteration() + 1) +
+        "; nothing was written for it. The last good checkpoint is " + dir +
+        "/checkpoint.bin (iteration " +
+        std::to_string(runner.iteration() - runner.iteration() % r.checkpoint_every) +
+        "); lower ppo.learning_rate or check the task config, then --resume " + dir);
+  }
+  if (tty) fmt::print("\n");
+  if (g_stop_requested)
+    fmt::print("stopped at iteration {}: checkpoint written; continue with umv train --resume {}\n",
+               runner.iteration(), dir);
+  else
+    fmt::print("done: {} iterations, {} env steps; policy {}/policy.bin\n", runner.iteration(),
+               runner.env_steps(), dir);
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app) {
+  auto o = std::make_shared<TrainOptions>();
+  auto* cmd = app.add_subcommand(
+      "train", "Train one stunt's policy (driving and stunt mode) with PPO; Ctrl-C checkpoints");
+  cmd->add_option("--stunt", o->stunt, "stunt file, e.g. stunts/minihop.yaml")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "run directory to create (config, log, checkpoint, policy)");
+  cmd->add_option("--resume", o->resume, "continue the run in this directory, bit for bit")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--config", o->config, "training configuration (task, ppo, runner)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--envs", o->envs, "override runner.num_envs")->check(CLI::Range(1, 65536));
+  cmd->add_option("--iterations", o->iterations, "override runner.iterations (with --resume: "
+                                                 "the new total)")
+      ->check(CLI::Range(1, 10000000));
+  cmd->add_option("--seed", o->seed, "override runner.seed")->check(CLI::Range(0, 2147483647));
+  cmd->add_option("--threads", o->threads, "override runner.threads")->check(CLI::Range(1, 256));
+  cmd->add_option("--checkpoint-every", o->checkpoint_every, "override runner.checkpoint_every")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--time-budget", o->time_budget,
+                  "override runner.time_budget_s: stop with a checkpoint after this many seconds")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_flag("--driving-only", o->driving_only, "never trigger the stunt (driving mode only)");
+  cmd->callback([o] { RunTrain(*o); });
+}

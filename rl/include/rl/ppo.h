@@ -1,0 +1,179 @@
+// PPO (rsl_rl's split): an asymmetric actor-critic with a diagonal Gaussian policy,
+// rollout storage with GAE and time-out bootstrapping, and the clipped-surrogate update
+// with a clipped value loss, entropy bonus, gradient-norm clipping and the adaptive
+// learning rate from the KL. Defaults: IsaacLab's rsl_rl locomotion settings (NOTES.md).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/fields.h"
+#include "rl/nn.h"
+#include "rl/random.h"
+#include "rl/thread_pool.h"
+
+namespace rl {
+
+/// How the learning rate changes between mini-batches.
+enum class LrSchedule {
+  kFixed,     ///< always learning_rate
+  kAdaptive,  ///< from the KL: / factor above 2 desired_kl, * factor below desired_kl / 2
+};
+
+struct PpoConfig {
+  std::vector<int> actor_hidden{64, 64};     ///< hidden layer sizes (ELU)
+  std::vector<int> critic_hidden{64, 64};
+  double init_noise_std = 1.0;       ///< initial action standard deviation [-]
+  int steps_per_env = 24;            ///< rollout length per iteration
+  int epochs = 5;
+  int mini_batches = 4;
+  double clip = 0.2;                 ///< surrogate and value clipping [-]
+  double gamma = 0.99;
+  double lambda = 0.95;              ///< GAE
+  double value_coef = 1.0;
+  double entropy_coef = 0.005;
+  double learning_rate = 1e-3;
+  std::string schedule = "adaptive"; ///< "adaptive" or "fixed" (see LrSchedule)
+  double desired_kl = 0.01;
+  double lr_factor = 1.5;            ///< the adaptive rule's step
+  double lr_min = 1e-5;
+  double lr_max = 1e-2;
+  double max_grad_norm = 1.0;
+  bool clipped_value_loss = true;
+  bool normalize_advantages = true;
+  bool normalize_observations = true;
+};
+
+/// Every field under `prefix` (the config files keep these under "ppo.").
+common::Fields PpoFields(PpoConfig& c, const std::string& prefix = "ppo.");
+/// The schedule named by c.schedule; throws common::ConfigError naming `origin`.
+LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin);
+
+/// Thrown when an action, std, loss or gradient is NaN or infinite.
+class NonFiniteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The adaptive rule of NOTES.md applied once: returns the new learning rate.
+double AdaptLearningRate(double lr, double kl, const PpoConfig& c);
+
+/// Mean KL(old || new) of diagonal Gaussians over a batch (columns).
+double MeanGaussianKl(const MatF& mean_old, const VecF& log_std_old, const MatF& mean_new,
+                      const VecF& log_std_new);
+
+/// GAE over a (T x N) rollout stored time-major (index t * N + n): fills advantages and
+/// returns. `last_values` (N) are V of the observations after the last step. A done step
+/// (terminated or timed out) does not bootstrap from the next step; time-outs are
+/// bootstrapped through their reward beforehand (r += gamma V(s) at a time-out).
+void ComputeGae(int T, int N, std::span<const float> rewards, std::span<const std::uint8_t> dones,
+                std::span<const float> values, std::span<const float> last_values, double gamma,
+                double lambda, std::span<float> advantages, std::span<float> returns);
+
+/// The networks and their normalizers.
+struct ActorCritic {
+  Mlp actor;                 ///< normalized obs -> action mean
+  Mlp critic;                ///< normalized (obs, privileged) -> value
+  VecF log_std;              ///< learned action log standard deviation
+  Normalizer actor_normalizer, critic_normalizer;
+
+  ActorCritic() = default;
+  ActorCritic(int num_obs, int num_privileged, int num_actions, const PpoConfig& c, Rng& rng);
+  int num_obs() const { return actor.num_inputs(); }
+  int num_critic_obs() const { return critic.num_inputs(); }
+  int num_actions() const { return actor.num_outputs(); }
+};
+
+/// One mini-batch of the rollout, samples as columns; observations already normalized.
+struct MiniBatch {
+  MatF obs;          ///< num_obs x B
+  MatF critic_obs;   ///< num_critic_obs x B
+  MatF actions;      ///< num_actions x B
+  MatF old_mean;     ///< num_actions x B
+  VecF old_log_std;  ///< num_actions (the std at collection)
+  VecF old_log_prob, old_value, advantages, returns;  ///< B each
+};
+
+/// The three loss terms and the total, and the gradients of the total.
+struct PpoLoss {
+  double surrogate = 0.0, value = 0.0, entropy = 0.0, total = 0.0;
+  double kl = 0.0;             ///< KL(old || new) of the batch
+  double clip_fraction = 0.0;  ///< share of samples whose ratio left [1 - clip, 1 + clip]
+  std::vector<float> actor_grad, critic_grad, log_std_grad;
+};
+
+/// Statistics of one Update().
+struct PpoStats {
+  double surrogate = 0.0, value_loss = 0.0, entropy = 0.0, kl = 0.0, clip_fraction = 0.0;
+  double learning_rate = 0.0, grad_norm = 0.0;
+  double mean_std = 0.0;
+};
+
+class Ppo {
+ public:
+  /// `threads` split batched network work (inference and gradients) deterministically.
+  Ppo(int num_envs, int num_obs, int num_privileged, int num_actions, const PpoConfig& config,
+      std::uint64_t seed, int threads);
+
+  const PpoConfig& config() const { return config_; }
+  ActorCritic& model() { return model_; }
+  const ActorCritic& model() const { return model_; }
+  double learning_rate() const { return lr_; }
+  void set_learning_rate(double lr) { lr_ = lr; }
+  Rng& rng() { return rng_; }
+  int num_envs() const { return num_envs_; }
+
+  /// Samples actions for the current observations ((num_envs x num_obs) row-major as the
+  /// VecEnv gives them) and stores them in the rollout; writes (num_envs x num_actions).
+  void Act(std::span<const float> obs, std::span<const float> privileged, std::span<float> actions);
+  /// Stores the step's rewards and dones; bootstraps time-outs.
+  void ProcessEnvStep(std::span<const float> rewards, std::span<const std::uint8_t> dones,
+                      std::span<const std::uint8_t> time_outs);
+  /// GAE from the values of the observations after the rollout.
+  void ComputeReturns(std::span<const float> obs, std::span<const float> privileged);
+  /// The PPO epochs over the stored rollout; then the rollout is cleared.
+  PpoStats Update();
+
+  /// Loss and gradients of one mini-batch with the current parameters (tests use it for
+  /// finite-difference checks).
+  PpoLoss EvaluateLoss(const MiniBatch& batch) const;
+  /// Total loss only, for finite differences.
+  double LossValue(const MiniBatch& batch) const { return EvaluateLoss(batch).total; }
+
+  /// Rollout storage, time-major (t * num_envs + n); for tests and checkpoints.
+  int steps_stored() const { return step_; }
+  std::span<const float> stored_rewards() const { return rewards_; }
+  std::span<const float> stored_values() const { return values_; }
+  std::span<const float> advantages() const { return advantages_; }
+  std::span<const float> returns() const { return returns_; }
+
+  /// Adam state, for checkpoints.
+  Adam& actor_optimizer() { return actor_adam_; }
+  Adam& critic_optimizer() { return critic_adam_; }
+  Adam& std_optimizer() { return std_adam_; }
+
+ private:
+  void NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm, MatF& out) const;
+  MiniBatch Gather(std::span<const int> indices) const;
+
+  PpoConfig config_;
+  LrSchedule schedule_;
+  int num_envs_;
+  Rng rng_;
+  mutable ThreadPool pool_;
+  ActorCritic model_;
+  Adam actor_adam_, critic_adam_, std_adam_;
+  double lr_;
+
+  // rollout storage, time-major; normalized observations
+  int step_ = 0;
+  std::vector<float> obs_, critic_obs_, actions_, means_, log_probs_, values_, rewards_;
+  std::vector<std::uint8_t> dones_;
+  std::vector<float> advantages_, returns_;
+  VecF rollout_log_std_;  // the std during this rollout
+};
+
+}  // namespace rl

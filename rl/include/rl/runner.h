@@ -1,0 +1,98 @@
+// The on-policy runner (rsl_rl's OnPolicyRunner): owns the environments and PPO, runs the
+// iterations, writes the log, the checkpoints and the policy file of a run directory:
+//   DIR/config.yaml     the configuration actually used (task, ppo, runner)
+//   DIR/log.jsonl       one JSON object per iteration, every reward term included
+//   DIR/checkpoint.bin  everything needed to resume bit for bit (atomic)
+//   DIR/policy.bin      the policy for evaluation and the DDS service (rl/policy.h)
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "rl/config.h"
+#include "rl/guideline.h"
+#include "rl/policy.h"
+#include "rl/ppo.h"
+#include "rl/vec_env.h"
+#include "umv_model/params.h"
+
+namespace rl {
+
+struct RunnerConfig {
+  int num_envs = 256;         ///< parallel environments
+  int iterations = 1500;      ///< total iterations of the run
+  int threads = 2;            ///< worker threads (environments and networks)
+  int seed = 1;               ///< everything random derives from it
+  int checkpoint_every = 50;  ///< iterations between checkpoints
+  double time_budget_s = 0.0; ///< stop (with a checkpoint) after this wall time; 0 = none
+  bool driving_only = false;  ///< never trigger the stunt (driving-mode training)
+};
+
+struct TrainConfig {
+  TaskConfig task;
+  PpoConfig ppo;
+  RunnerConfig runner;
+};
+
+/// Every field: "task.", "ppo." and "runner." sections.
+common::Fields TrainFields(TrainConfig& c);
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin);
+TrainConfig LoadTrainConfig(const std::string& path);
+std::string FormatTrainConfig(const TrainConfig& c);
+
+/// One iteration's numbers, as logged.
+struct IterationLog {
+  int iteration = 0;
+  std::int64_t env_steps = 0;       ///< since the start of the run
+  double steps_per_s = 0.0;         ///< env steps per second in this iteration, update included
+  double collect_s = 0.0, update_s = 0.0;
+  int episodes = 0;                 ///< episodes that ended in this iteration
+  double mean_return = 0.0, mean_length = 0.0;
+  int stunts_triggered = 0, stunts_succeeded = 0, falls = 0;
+  double stunt_success_rate = 0.0;  ///< succeeded / triggered over the ended episodes
+  std::vector<double> mean_terms;   ///< per reward term, per ended episode
+  PpoStats ppo;
+};
+
+class OnPolicyRunner {
+ public:
+  /// A new run in `dir` (created; an existing checkpoint there is an error unless resuming).
+  OnPolicyRunner(const TrainConfig& config, const std::string& stunt_file,
+                 const umv::UmvParams& params, const std::string& dir);
+
+  /// Runs until config.runner.iterations, the time budget, or *stop becomes true; then
+  /// writes a checkpoint and the policy. `on_iteration` sees every iteration's numbers.
+  void Learn(const std::atomic<bool>* stop = nullptr,
+             const std::function<void(const IterationLog&)>& on_iteration = {});
+  /// Resumes from DIR/checkpoint.bin (weights, Adam, normalizers, learning rate,
+  /// iteration, random state and every environment's state).
+  void Resume();
+
+  /// One iteration (rollout and PPO update) with no log line or checkpoint.
+  IterationLog RunIteration();
+
+  void SaveCheckpoint(const std::string& path) const;
+  void LoadCheckpoint(const std::string& path);
+  Policy ExportPolicy() const;
+
+  int iteration() const { return iteration_; }
+  std::int64_t env_steps() const { return env_steps_; }
+  const TrainConfig& config() const { return config_; }
+  Ppo& ppo() { return *ppo_; }
+  VecEnv& envs() { return *envs_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  TrainConfig config_;
+  std::string stunt_file_, dir_;
+  std::shared_ptr<const StuntSpec> stunt_;
+  std::unique_ptr<VecEnv> envs_;
+  std::unique_ptr<Ppo> ppo_;
+  int iteration_ = 0;
+  std::int64_t env_steps_ = 0;
+  std::vector<float> actions_;
+};
+
+}  // namespace rl

@@ -1,0 +1,313 @@
+#include "rl/runner.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "rl/binary_io.h"
+#include "rl/robots/umv_robot.h"
+#include "rl/tasks/lineride.h"
+
+namespace rl {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
+constexpr std::uint32_t kCheckpointVersion = 1;
+
+void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
+  out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
+  out.PutVector(std::vector<double>(n.var().data(), n.var().data() + n.var().size()));
+  out.Put(n.count());
+}
+
+void GetNormalizer(BinaryReader& in, Normalizer& n) {
+  const auto mean = in.GetVector<double>();
+  const auto var = in.GetVector<double>();
+  const double count = in.Get<double>();
+  if (static_cast<int>(mean.size()) != n.size())
+    throw std::invalid_argument("normalizer size differs from the network's input");
+  n.Set(Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
+        Eigen::Map<const Eigen::VectorXd>(var.data(), static_cast<Eigen::Index>(var.size())), count);
+}
+
+void PutAdam(BinaryWriter& out, const Adam& a) {
+  out.PutVector(std::vector<float>(a.m().begin(), a.m().end()));
+  out.PutVector(std::vector<float>(a.v().begin(), a.v().end()));
+  out.Put(a.steps());
+}
+
+void GetAdam(BinaryReader& in, Adam& a) {
+  const auto m = in.GetVector<float>();
+  const auto v = in.GetVector<float>();
+  a.Set(m, v, in.Get<std::int64_t>());
+}
+
+void GetParams(BinaryReader& in, std::span<float> params, const char* what) {
+  const auto p = in.GetVector<float>();
+  if (p.size() != params.size())
+    throw std::invalid_argument(std::string(what) + " has " + std::to_string(p.size()) +
+                                " parameters, the configured network " +
+                                std::to_string(params.size()));
+  std::copy(p.begin(), p.end(), params.begin());
+}
+
+}  // namespace
+
+common::Fields TrainFields(TrainConfig& c) {
+  common::Fields f = TaskFields(c.task, "task.");
+  const common::Fields ppo = PpoFields(c.ppo, "ppo.");
+  f.insert(f.end(), ppo.begin(), ppo.end());
+  auto& r = c.runner;
+  f.push_back({"runner.num_envs", &r.num_envs, 1, 65536, "-", "parallel environments"});
+  f.push_back({"runner.iterations", &r.iterations, 1, 10000000, "-", "iterations of the run"});
+  f.push_back({"runner.threads", &r.threads, 1, 256, "-", "worker threads"});
+  f.push_back({"runner.seed", &r.seed, 0, 2147483647, "-", "random seed of the run"});
+  f.push_back({"runner.checkpoint_every", &r.checkpoint_every, 1, 1000000, "-", "iterations between checkpoints"});
+  f.push_back({"runner.time_budget_s", &r.time_budget_s, 0.0, 1e7, "s", "stop after this wall time, 0 = none"});
+  f.push_back({"runner.driving_only", &r.driving_only, 0, 0, "-", "never trigger the stunt"});
+  return f;
+}
+
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin) {
+  TrainConfig c;
+  common::ParseFields(yaml_text, TrainFields(c), origin, "configs/train.yaml");
+  ValidateTaskConfig(c.task, origin);
+  ParseSchedule(c.ppo, origin);
+  return c;
+}
+
+TrainConfig LoadTrainConfig(const std::string& path) {
+  return ParseTrainConfig(
+      common::ReadFile(path, "the training configuration", "the default is configs/train.yaml"),
+      path);
+}
+
+std::string FormatTrainConfig(const TrainConfig& config) {
+  TrainConfig c = config;
+  return common::FormatFields(TrainFields(c),
+                              "# LineRides-CPU training configuration (umv train). Units in the "
+                              "comments; keys left out keep their defaults.\n");
+}
+
+OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stunt_file,
+                               const umv::UmvParams& params, const std::string& dir)
+    : config_(config),
+      stunt_file_(stunt_file),
+      dir_(dir),
+      stunt_(std::make_shared<const StuntSpec>(LoadStunt(stunt_file))) {
+  const auto& r = config_.runner;
+  LineRideOptions options;
+  options.auto_trigger = !r.driving_only;
+  const TaskConfig task = config_.task;
+  const auto stunt = stunt_;
+  envs_ = std::make_unique<VecEnv>(
+      r.num_envs,
+      [&](int) -> std::unique_ptr<Env> {
+        return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(params), stunt, task,
+                                             options);
+      },
+      r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5));
+  ppo_ = std::make_unique<Ppo>(r.num_envs, envs_->num_obs(), envs_->num_privileged(),
+                               envs_->num_actions(), config_.ppo,
+                               DeriveSeed(static_cast<std::uint64_t>(r.seed), 0x9F), r.threads);
+  actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
+  fs::create_directories(dir_);
+}
+
+IterationLog OnPolicyRunner::RunIteration() {
+  using Clock = std::chrono::steady_clock;
+  IterationLog log;
+  log.mean_terms.assign(kNumRewardTerms, 0.0);
+  const auto t0 = Clock::now();
+  // rollout
+  for (int s = 0; s < config_.ppo.steps_per_env; ++s) {
+    ppo_->Act(envs_->obs(), envs_->privileged(), actions_);
+    envs_->Step(actions_);
+    ppo_->ProcessEnvStep(envs_->rewards(), envs_->dones(), envs_->time_outs());
+    for (const EpisodeStats& e : envs_->finished()) {
+      ++log.episodes;
+      log.mean_return += e.total_return;
+      log.mean_length += e.length;
+      log.stunts_triggered += e.stunts_triggered;
+      log.stunts_succeeded += e.stunts_succeeded;
+      log.falls += e.falls;
+      for (std::size_t k = 0; k < e.term_sums.size(); ++k) log.mean_terms[k] += e.term_sums[k];
+    }
+  }
+  ppo_->ComputeReturns(envs_->obs(), envs_->privileged());
+  const auto t1 = Clock::now();
+  log.ppo = ppo_->Update();
+  const auto t2 = Clock::now();
+
+  // the iteration's numbers
+  const std::int64_t steps =
+      static_cast<std::int64_t>(config_.ppo.steps_per_env) * config_.runner.num_envs;
+  env_steps_ += steps;
+  ++iteration_;
+  log.iteration = iteration_;
+  log.env_steps = env_steps_;
+  log.collect_s = std::chrono::duration<double>(t1 - t0).count();
+  log.update_s = std::chrono::duration<double>(t2 - t1).count();
+  log.steps_per_s = static_cast<double>(steps) / (log.collect_s + log.update_s);
+  if (log.episodes > 0) {
+    log.mean_return /= log.episodes;
+    log.mean_length /= log.episodes;
+    for (double& t : log.mean_terms) t /= log.episodes;
+  }
+  log.stunt_success_rate =
+      log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
+  return log;
+}
+
+void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
+                           const std::function<void(const IterationLog&)>& on_iteration) {
+  const auto start = std::chrono::steady_clock::now();
+  common::WriteFileAtomic(dir_ + "/config.yaml", FormatTrainConfig(config_));
+  std::ofstream log_file(dir_ + "/log.jsonl", std::ios::app);
+  if (!log_file) throw std::runtime_error(dir_ + "/log.jsonl: cannot write the training log");
+  const auto& names = RewardTermNames();
+  while (iteration_ < config_.runner.iterations) {
+    const IterationLog it = RunIteration();
+    // one JSON line per iteration, every reward term included
+    nlohmann::json j;
+    j["iteration"] = it.iteration;
+    j["env_steps"] = it.env_steps;
+    j["steps_per_s"] = it.steps_per_s;
+    j["collect_s"] = it.collect_s;
+    j["update_s"] = it.update_s;
+    j["episodes"] = it.episodes;
+    j["mean_return"] = it.mean_return;
+    j["mean_length"] = it.mean_length;
+    j["stunts_triggered"] = it.stunts_triggered;
+    j["stunts_succeeded"] = it.stunts_succeeded;
+    j["stunt_success_rate"] = it.stunt_success_rate;
+    j["falls"] = it.falls;
+    for (std::size_t k = 0; k < names.size(); ++k) j["reward/" + names[k]] = it.mean_terms[k];
+    j["ppo/surrogate"] = it.ppo.surrogate;
+    j["ppo/value_loss"] = it.ppo.value_loss;
+    j["ppo/entropy"] = it.ppo.entropy;
+    j["ppo/kl"] = it.ppo.kl;
+    j["ppo/clip_fraction"] = it.ppo.clip_fraction;
+    j["ppo/learning_rate"] = it.ppo.learning_rate;
+    j["ppo/grad_norm"] = it.ppo.grad_norm;
+    j["ppo/mean_std"] = it.ppo.mean_std;
+    log_file << j.dump() << "\n" << std::flush;
+    if (on_iteration) on_iteration(it);
+
+    const bool periodic = iteration_ % config_.runner.checkpoint_every == 0;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const bool out_of_time =
+        config_.runner.time_budget_s > 0 && elapsed >= config_.runner.time_budget_s;
+    const bool stopped = stop != nullptr && stop->load();
+    if (periodic || out_of_time || stopped || iteration_ == config_.runner.iterations) {
+      SaveCheckpoint(dir_ + "/checkpoint.bin");
+      SavePolicy(ExportPolicy(), dir_ + "/policy.bin");
+    }
+    if (out_of_time || stopped) return;
+  }
+}
+
+void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
+  BinaryWriter p;
+  p.PutString(FormatTrainConfig(config_));
+  p.PutString(stunt_file_);
+  p.Put(iteration_);
+  p.Put(env_steps_);
+  const ActorCritic& m = ppo_->model();
+  p.PutVector(std::vector<float>(m.actor.params().begin(), m.actor.params().end()));
+  p.PutVector(std::vector<float>(m.critic.params().begin(), m.critic.params().end()));
+  p.PutVector(std::vector<float>(m.log_std.data(), m.log_std.data() + m.log_std.size()));
+  PutNormalizer(p, m.actor_normalizer);
+  PutNormalizer(p, m.critic_normalizer);
+  PutAdam(p, ppo_->actor_optimizer());
+  PutAdam(p, ppo_->critic_optimizer());
+  PutAdam(p, ppo_->std_optimizer());
+  p.Put(ppo_->learning_rate());
+  p.Put(ppo_->rng().state());
+  envs_->SaveState(p);
+
+  BinaryWriter file;
+  file.PutArray(kCheckpointMagic, sizeof(kCheckpointMagic));
+  file.Put(kCheckpointVersion);
+  file.PutString(p.data());
+  file.Put(Fnv1a64(p.data()));
+  common::WriteFileAtomic(path, file.data());
+}
+
+void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
+  const std::string data =
+      common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?");
+  try {
+    BinaryReader file(data);
+    char magic[8];
+    file.GetArray(magic, sizeof(magic));
+    if (!std::equal(magic, magic + 8, kCheckpointMagic))
+      throw common::ConfigError(path + ": not a checkpoint of umv train");
+    const auto version = file.Get<std::uint32_t>();
+    if (version != kCheckpointVersion)
+      throw common::ConfigError(path + ": checkpoint format version " + std::to_string(version) +
+                                ", this build reads version " +
+                                std::to_string(kCheckpointVersion));
+    const std::string payload = file.GetString();
+    if (file.Get<std::uint64_t>() != Fnv1a64(payload))
+      throw common::ConfigError(path + ": corrupted: the checksum does not match");
+
+    BinaryReader p(payload);
+    p.GetString();  // the config: the run directory's config.yaml is the one used
+    p.GetString();
+    iteration_ = p.Get<int>();
+    env_steps_ = p.Get<std::int64_t>();
+    ActorCritic& m = ppo_->model();
+    GetParams(p, m.actor.params(), "the checkpoint's actor");
+    GetParams(p, m.critic.params(), "the checkpoint's critic");
+    GetParams(p, std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
+              "the checkpoint's action std");
+    GetNormalizer(p, m.actor_normalizer);
+    GetNormalizer(p, m.critic_normalizer);
+    GetAdam(p, ppo_->actor_optimizer());
+    GetAdam(p, ppo_->critic_optimizer());
+    GetAdam(p, ppo_->std_optimizer());
+    ppo_->set_learning_rate(p.Get<double>());
+    ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
+    envs_->LoadState(p);
+  } catch (const TruncatedError&) {
+    throw common::ConfigError(path + ": truncated: the checkpoint ends early");
+  } catch (const std::invalid_argument& e) {
+    throw common::ConfigError(path + ": does not fit this configuration: " + e.what());
+  }
+}
+
+void OnPolicyRunner::Resume() {
+  LoadCheckpoint(dir_ + "/checkpoint.bin");
+  // drop log lines of iterations after the checkpoint (a run killed between checkpoints)
+  const std::string log_path = dir_ + "/log.jsonl";
+  std::ifstream in(log_path);
+  std::string kept, line;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.value("iteration", 0) <= iteration_) kept += line + "\n";
+  }
+  in.close();
+  common::WriteFileAtomic(log_path, kept);
+}
+
+Policy OnPolicyRunner::ExportPolicy() const {
+  const ActorCritic& m = ppo_->model();
+  Policy p;
+  p.actor = m.actor;
+  p.normalizer = m.actor_normalizer;
+  p.log_std = m.log_std;
+  p.stunt = stunt_->name;
+  p.stunt_file = stunt_file_;
+  p.config_yaml = FormatTrainConfig(config_);
+  p.iterations = iteration_;
+  p.env_steps = env_steps_;
+  return p;
+}
+
+}  // namespace rl

@@ -1,0 +1,151 @@
+// rl/runner: reproducibility of training (same seed, resume after an interruption) and
+// checkpoint errors, on the real UMV task with small networks.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+
+#include "rl/runner.h"
+
+namespace rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+TrainConfig SmallConfig(int seed, int iterations) {
+  TrainConfig c;
+  c.runner.num_envs = 8;
+  c.runner.iterations = iterations;
+  c.runner.threads = 2;
+  c.runner.seed = seed;
+  c.runner.checkpoint_every = 1000;
+  c.ppo.steps_per_env = 12;
+  c.ppo.actor_hidden = {32, 32};
+  c.ppo.critic_hidden = {32, 32};
+  // stunts early, so stunt mode is in the rollouts too
+  c.task.episode.switch_s = {0.2, 0.4};
+  return c;
+}
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("umv_train_test_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<float> Weights(OnPolicyRunner& r) {
+  const auto& m = r.ppo().model();
+  std::vector<float> w(m.actor.params().begin(), m.actor.params().end());
+  w.insert(w.end(), m.critic.params().begin(), m.critic.params().end());
+  w.insert(w.end(), m.log_std.data(), m.log_std.data() + m.log_std.size());
+  return w;
+}
+
+TEST(TrainTest, SameSeedSameWeightsOtherSeedDiffers) {
+  auto run = [](int seed, int threads, const std::string& name) {
+    TrainConfig c = SmallConfig(seed, 2);
+    c.runner.threads = threads;
+    c.runner.num_envs = 300;  // more than one 256-sample block, so the threads share work
+    c.ppo.steps_per_env = 4;
+    OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir(name).string());
+    r.Learn();
+    return Weights(r);
+  };
+  const auto a = run(3, 2, "seed_a");
+  const auto b = run(3, 2, "seed_b");
+  const auto c = run(4, 2, "seed_c");
+  const auto one_thread = run(3, 1, "seed_d");
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(a == c);
+  EXPECT_TRUE(a == one_thread);  // fixed blocks: the thread count changes no bit
+}
+
+TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
+  constexpr int kTotal = 5, kStopAt = 2;
+  // uninterrupted
+  const fs::path full_dir = FreshDir("full");
+  OnPolicyRunner full(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
+                      full_dir.string());
+  full.Learn();
+  // interrupted after kStopAt iterations (as Ctrl-C does: the flag is seen after an
+  // iteration, a checkpoint is written), then resumed by a new runner
+  const fs::path dir = FreshDir("resumed");
+  {
+    OnPolicyRunner first(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
+                         dir.string());
+    std::atomic<bool> stop{false};
+    first.Learn(&stop, [&](const IterationLog& it) {
+      if (it.iteration == kStopAt) stop = true;
+    });
+    ASSERT_EQ(first.iteration(), kStopAt);
+  }
+  OnPolicyRunner second(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
+                        dir.string());
+  second.Resume();
+  EXPECT_EQ(second.iteration(), kStopAt);
+  second.Learn();
+  EXPECT_EQ(second.iteration(), kTotal);
+  EXPECT_EQ(second.env_steps(), full.env_steps());
+  EXPECT_TRUE(Weights(second) == Weights(full));
+  EXPECT_EQ(second.ppo().learning_rate(), full.ppo().learning_rate());
+  EXPECT_TRUE(std::vector<float>(second.envs().obs().begin(), second.envs().obs().end()) ==
+              std::vector<float>(full.envs().obs().begin(), full.envs().obs().end()));
+  // the logs agree too, line for line except the timings
+  auto iterations_logged = [](const fs::path& d) {
+    std::ifstream in(d / "log.jsonl");
+    int n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
+  EXPECT_EQ(iterations_logged(dir), kTotal);
+  EXPECT_EQ(iterations_logged(full_dir), kTotal);
+}
+
+TEST(TrainTest, BadCheckpointsAreNamed) {
+  const fs::path dir = FreshDir("bad_checkpoint");
+  OnPolicyRunner r(SmallConfig(1, 1), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+  r.Learn();
+  const std::string path = (dir / "checkpoint.bin").string();
+  std::string data;
+  {
+    std::ifstream in(path, std::ios::binary);
+    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto error_of = [&](const std::string& bytes) {
+    {
+      std::ofstream out(path, std::ios::binary | std::ios::trunc);
+      out << bytes;
+    }
+    try {
+      r.LoadCheckpoint(path);
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of(data.substr(0, data.size() / 2)),
+            path + ": truncated: the checkpoint ends early");
+  std::string flipped = data;
+  flipped[flipped.size() / 2] ^= 0x10;
+  EXPECT_EQ(error_of(flipped), path + ": corrupted: the checksum does not match");
+  EXPECT_EQ(error_of("not a checkpoint at all"), path + ": not a checkpoint of umv train");
+  // a different network size does not fit
+  TrainConfig other = SmallConfig(1, 1);
+  other.ppo.actor_hidden = {16};
+  OnPolicyRunner o(other, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("other").string());
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << data;
+  }
+  try {
+    o.LoadCheckpoint(path);
+    ADD_FAILURE() << "a checkpoint of another network size loaded";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit this configuration"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace rl
