@@ -1,6 +1,6 @@
 // Learning on the real UMV task: a CI-sized, driving-mode-only PPO run with a fixed seed
 // must improve the deterministic policy's time before a fall and its return. Labelled
-// `slow` (about a minute on 2 cores); CI runs it.
+// `slow` (about 35 s on 2 cores); CI runs it.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -53,7 +53,7 @@ TEST(LearningTest, DrivingModeImprovesTimeBeforeAFallAndReturn) {
   const int seed = seed_env != nullptr ? std::atoi(seed_env) : 1;
   TrainConfig config = LoadTrainConfig("configs/train.yaml");
   config.runner.driving_only = true;
-  config.runner.num_envs = 128;
+  config.runner.num_envs = 256;
   config.runner.iterations = 150;
   config.runner.seed = seed;
   config.runner.checkpoint_every = 1000;
@@ -70,9 +70,10 @@ TEST(LearningTest, DrivingModeImprovesTimeBeforeAFallAndReturn) {
   std::printf("seed %d: time before a fall %.2f s -> %.2f s, return %.2f -> %.2f\n", seed,
               before.seconds_before_fall, after.seconds_before_fall, before.mean_return,
               after.mean_return);
-  // the stated margin: at least 25% longer before a fall and 25% more return
-  EXPECT_GT(after.seconds_before_fall, 1.25 * before.seconds_before_fall);
-  EXPECT_GT(after.mean_return, 1.25 * before.mean_return);
+  // the stated margin: twice as long before a fall and twice the return (seeds 1, 2, 3
+  // measured 2.85-3.12 s -> 9.11-9.96 s and 15.9-17.4 -> 59.6-67.1)
+  EXPECT_GT(after.seconds_before_fall, 2.0 * before.seconds_before_fall);
+  EXPECT_GT(after.mean_return, 2.0 * before.mean_return);
 }
 
 }  // namespace

@@ -2,13 +2,12 @@
 // log-prob and entropy and each PPO loss term; the clipped surrogate, clipped value loss and
 // clip fraction by hand; GAE with a termination and a time-out; the adaptive learning rate;
 // the KL, the observation normalizer and Adam against closed forms; determinism per seed and
-// per thread count; the NaN guard's messages.
+// whatever the thread count; the NaN guard's messages.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -55,8 +54,8 @@ double CentralDifference(float& x, double h, const std::function<double()>& f) {
 struct GradCheck {
   int checked = 0;
   int failed = 0;
-  double max_fd = 0.0;      // largest |finite difference| of the group
-  double worst_rel = 0.0;   // largest |analytic - fd| / |fd| over entries with |fd| > 1% of max
+  double max_fd = 0.0;     // largest |finite difference| of the group
+  double worst_rel = 0.0;  // largest |analytic - fd| / |fd| over entries with |fd| > 1% of max
 };
 
 // Checks analytic[i] against central differences of f for i in [begin, end) of `params`.
@@ -146,7 +145,8 @@ TEST(MlpTest, ForwardMatchesDoubleReference) {
   const Eigen::MatrixXd ref = ReferenceForward(net, x);
   ASSERT_EQ(y.rows(), 3);
   ASSERT_EQ(y.cols(), 9);
-  EXPECT_LT((y.cast<double>() - ref).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ref.cwiseAbs().maxCoeff()));
+  EXPECT_LT((y.cast<double>() - ref).cwiseAbs().maxCoeff(),
+            1e-5 * (1.0 + ref.cwiseAbs().maxCoeff()));
 }
 
 // L = sum(w .* y) for a fixed random w, so dL/dy = w.
@@ -174,8 +174,9 @@ TEST(MlpTest, BackwardMatchesFiniteDifferences) {
 
   ASSERT_EQ(dx.rows(), 5);
   ASSERT_EQ(dx.cols(), 8);
-  const GradCheck inputs = CheckGradient(std::span<float>(x.data(), 40), std::span<const float>(dx.data(), 40), 0, 40,
-                                         1e-2, 1e-2, loss, "dL/dx");
+  const GradCheck inputs =
+      CheckGradient(std::span<float>(x.data(), 40), std::span<const float>(dx.data(), 40), 0, 40,
+                    1e-2, 1e-2, loss, "dL/dx");
   EXPECT_EQ(inputs.checked, 40);
   EXPECT_GT(inputs.max_fd, 0.1);
 
@@ -209,7 +210,8 @@ TEST(MlpTest, BackwardDoesNotDependOnTheGradientBufferAddress) {
     net.Backward(cache, dy, grad);
     if (offset == 0) first.assign(grad.begin(), grad.end());
     int differ = 0;
-    for (int i = 0; i < n; ++i) differ += grad[static_cast<std::size_t>(i)] != first[static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i)
+      differ += grad[static_cast<std::size_t>(i)] != first[static_cast<std::size_t>(i)];
     EXPECT_EQ(differ, 0) << "gradient at a " << 4 * offset << "-byte offset";
   }
 }
@@ -254,7 +256,8 @@ TEST(GaussianTest, LogProbValueAndGradientsMatchClosedForm) {
   }
 
   // analytic gradients: dL/dmu = c (a - mu) / var, dL/dlog_std = sum_j c_j (z^2 - 1)
-  std::vector<float> dmean(static_cast<std::size_t>(k * b)), dlog_std(static_cast<std::size_t>(k), 0.0f);
+  std::vector<float> dmean(static_cast<std::size_t>(k * b)),
+      dlog_std(static_cast<std::size_t>(k), 0.0f);
   for (int j = 0; j < b; ++j)
     for (int i = 0; i < k; ++i) {
       const double s = std::exp(static_cast<double>(log_std(i)));
@@ -265,8 +268,8 @@ TEST(GaussianTest, LogProbValueAndGradientsMatchClosedForm) {
   const auto loss = [&] {
     return GaussianLogProb(actions, mean, log_std).cast<double>().dot(c.cast<double>());
   };
-  const GradCheck gm = CheckGradient(std::span<float>(mean.data(), static_cast<std::size_t>(k * b)), dmean,
-                                     0, k * b, 1e-3, 1e-2, loss, "dlogp/dmean");
+  const GradCheck gm = CheckGradient(std::span<float>(mean.data(), static_cast<std::size_t>(k * b)),
+                                     dmean, 0, k * b, 1e-3, 1e-2, loss, "dlogp/dmean");
   const GradCheck gs = CheckGradient(std::span<float>(log_std.data(), static_cast<std::size_t>(k)),
                                      dlog_std, 0, k, 1e-3, 1e-2, loss, "dlogp/dlog_std");
   EXPECT_EQ(gm.checked + gs.checked, 33);
@@ -320,8 +323,10 @@ constexpr int kBatch = 12;
 constexpr double kRatio[kBatch] = {0.55, 0.7, 0.9, 1.0, 1.1, 1.35, 1.6, 0.95, 1.05, 0.6, 1.3, 1.45};
 constexpr double kAdvSign[kBatch] = {1, -1, 1, -1, 1, 1, -1, -1, 1, -1, 1, -1};
 // old_value = v - d, returns = v + e
-constexpr double kValueD[kBatch] = {0.1, -0.1, 0.35, 0.35, -0.45, -0.5, 0.6, -0.15, 0.3, -0.3, 0.05, -0.25};
-constexpr double kValueE[kBatch] = {0.8, -0.6, 0.7, -0.9, -0.8, 0.9, 0.05, 0.4, -0.4, -0.3, -1.1, 1.0};
+constexpr double kValueD[kBatch] = {0.1, -0.1,  0.35, 0.35, -0.45, -0.5,
+                                    0.6, -0.15, 0.3,  -0.3, 0.05,  -0.25};
+constexpr double kValueE[kBatch] = {0.8,  -0.6, 0.7,  -0.9, -0.8, 0.9,
+                                    0.05, 0.4,  -0.4, -0.3, -1.1, 1.0};
 
 MiniBatch MakeBatch(const Ppo& ppo, std::uint64_t seed, bool with_advantages) {
   Rng rng(seed);
@@ -345,7 +350,8 @@ MiniBatch MakeBatch(const Ppo& ppo, std::uint64_t seed, bool with_advantages) {
   b.returns.resize(kBatch);
   for (int j = 0; j < kBatch; ++j) {
     b.old_log_prob(j) = logp(j) - static_cast<float>(std::log(kRatio[j]));
-    b.advantages(j) = with_advantages ? static_cast<float>(kAdvSign[j] * rng.Uniform(0.5, 1.5)) : 0.0f;
+    b.advantages(j) =
+        with_advantages ? static_cast<float>(kAdvSign[j] * rng.Uniform(0.5, 1.5)) : 0.0f;
     b.old_value(j) = value(0, j) - static_cast<float>(kValueD[j]);
     b.returns(j) = value(0, j) + static_cast<float>(kValueE[j]);
   }
@@ -362,7 +368,8 @@ LossChecks CheckLossGradients(Ppo& ppo, const MiniBatch& batch, const std::strin
   constexpr double kH = 2e-3, kRtol = 1e-2;
   LossChecks out;
   out.actor = CheckMlpGradient(ppo.model().actor, loss.actor_grad, kH, kRtol, f, what + " actor");
-  out.critic = CheckMlpGradient(ppo.model().critic, loss.critic_grad, kH, kRtol, f, what + " critic");
+  out.critic =
+      CheckMlpGradient(ppo.model().critic, loss.critic_grad, kH, kRtol, f, what + " critic");
   out.log_std = CheckGradient(std::span<float>(ppo.model().log_std.data(), kAct), loss.log_std_grad,
                               0, kAct, kH, kRtol, f, what + " log_std");
   EXPECT_GE(out.actor.checked, 30);
@@ -417,7 +424,8 @@ TEST(PpoLossTest, EntropyGradientIsMinusCoefficient) {
   const MiniBatch batch = MakeBatch(ppo, 42, false);
   const PpoLoss loss = ppo.EvaluateLoss(batch);
   const LossChecks g = CheckLossGradients(ppo, batch, "entropy");
-  for (int k = 0; k < kAct; ++k) EXPECT_FLOAT_EQ(loss.log_std_grad[static_cast<std::size_t>(k)], -0.5f);
+  for (int k = 0; k < kAct; ++k)
+    EXPECT_FLOAT_EQ(loss.log_std_grad[static_cast<std::size_t>(k)], -0.5f);
   EXPECT_EQ(MaxAbs(loss.actor_grad), 0.0);
   EXPECT_EQ(MaxAbs(loss.critic_grad), 0.0);
   // -0.5 (sum log std + 3/2 (1 + log 2 pi)) with log std (-0.3, 0.1, 0.35)
@@ -545,7 +553,8 @@ TEST(PpoLossTest, ClippedValueLossByHand) {
     MlpCache cache;
     MatF out;
     ppo.model().critic.Forward(b.critic_obs, out, &cache);
-    std::vector<float> expected_grad(static_cast<std::size_t>(ppo.model().critic.num_params()), 0.0f);
+    std::vector<float> expected_grad(static_cast<std::size_t>(ppo.model().critic.num_params()),
+                                     0.0f);
     ppo.model().critic.Backward(cache, dv, expected_grad);
     ASSERT_EQ(loss.critic_grad.size(), expected_grad.size());
     const double scale = MaxAbs(expected_grad);
@@ -592,14 +601,16 @@ TEST(GaeTest, TimeOutBootstrapsThroughTheRewardTerminationDoesNot) {
     std::vector<float> o(n_env * kObs);
     for (int n = 0; n < n_env; ++n)
       for (int i = 0; i < kObs; ++i)
-        o[static_cast<std::size_t>(n * kObs + i)] = static_cast<float>(std::sin(0.7 * t + 1.3 * n + 0.9 * i));
+        o[static_cast<std::size_t>(n * kObs + i)] =
+            static_cast<float>(std::sin(0.7 * t + 1.3 * n + 0.9 * i));
     return o;
   };
   const auto priv_at = [&](int t) {
     std::vector<float> p(n_env * kPriv);
     for (int n = 0; n < n_env; ++n)
       for (int i = 0; i < kPriv; ++i)
-        p[static_cast<std::size_t>(n * kPriv + i)] = static_cast<float>(std::cos(0.4 * t - n + 2.0 * i));
+        p[static_cast<std::size_t>(n * kPriv + i)] =
+            static_cast<float>(std::cos(0.4 * t - n + 2.0 * i));
     return p;
   };
   // V of (obs, privileged) computed here, independently of Ppo's storage
@@ -704,11 +715,11 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
 TEST(AdaptiveLrTest, UpDownUnchangedAndBounded) {
   PpoConfig c;  // desired KL 0.01, factor 1.5, bounds 1e-5 and 1e-2
   ASSERT_DOUBLE_EQ(c.desired_kl, 0.01);
-  EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.001, c), 1.5e-3);      // kl < 0.005: up
+  EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.001, c), 1.5e-3);  // kl < 0.005: up
   EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.0049, c), 1.5e-3);
-  EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.03, c), 1e-3 / 1.5);   // kl > 0.02: down
+  EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.03, c), 1e-3 / 1.5);  // kl > 0.02: down
   EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.0201, c), 1e-3 / 1.5);
-  for (const double kl : {0.005, 0.008, 0.01, 0.015, 0.02})         // in between: unchanged
+  for (const double kl : {0.005, 0.008, 0.01, 0.015, 0.02})  // in between: unchanged
     EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, kl, c), 1e-3) << kl;
   // rsl_rl's rule only raises the rate for a positive KL
   EXPECT_DOUBLE_EQ(AdaptLearningRate(1e-3, 0.0, c), 1e-3);
@@ -823,7 +834,8 @@ TEST(AdamTest, FirstStepMovesByLearningRateTimesSignAndSetRestores) {
   }
 
   // Set(): a fresh optimizer given the moments after step 1 takes the same second step
-  const std::vector<float> m1(adam.m().begin(), adam.m().end()), v1(adam.v().begin(), adam.v().end());
+  const std::vector<float> m1(adam.m().begin(), adam.m().end()),
+      v1(adam.v().begin(), adam.v().end());
   const std::vector<float> q1 = q;
   adam.Step(q, g2, lr);
   Adam restored(n);
@@ -870,7 +882,8 @@ RunResult TwoIterations(std::uint64_t seed, int threads) {
         obs[static_cast<std::size_t>(n * kObs + i)] =
             static_cast<float>(std::sin(0.37 * step + 0.91 * n + 1.3 * i) + 0.5 * i);
       for (int i = 0; i < kPriv; ++i)
-        priv[static_cast<std::size_t>(n * kPriv + i)] = static_cast<float>(std::cos(0.23 * step * (i + 1) + n));
+        priv[static_cast<std::size_t>(n * kPriv + i)] =
+            static_cast<float>(std::cos(0.23 * step * (i + 1) + n));
     }
   };
   int step = 0;
@@ -882,7 +895,8 @@ RunResult TwoIterations(std::uint64_t seed, int threads) {
         double a2 = 0.0;
         for (int k = 0; k < kAct; ++k) {
           const double a = actions[static_cast<std::size_t>(n * kAct + k)];
-          a2 += (a - 0.3 * obs[static_cast<std::size_t>(n * kObs + k)]) * (a - 0.3 * obs[static_cast<std::size_t>(n * kObs + k)]);
+          a2 += (a - 0.3 * obs[static_cast<std::size_t>(n * kObs + k)]) *
+                (a - 0.3 * obs[static_cast<std::size_t>(n * kObs + k)]);
         }
         rewards[static_cast<std::size_t>(n)] = static_cast<float>(1.0 - 0.5 * a2);
         const bool done = (step + n) % 7 == 6;
@@ -924,19 +938,19 @@ TEST(DeterminismTest, SameSeedSameWeightsOtherSeedDiffers) {
   fresh_config.actor_hidden = {16, 12};
   fresh_config.critic_hidden = {16, 12};
   Ppo fresh(6, kObs, kPriv, kAct, fresh_config, 7, 1);
-  const std::vector<float> init(fresh.model().actor.params().begin(), fresh.model().actor.params().end());
+  const std::vector<float> init(fresh.model().actor.params().begin(),
+                                fresh.model().actor.params().end());
   EXPECT_GT(MaxDiff(a.actor, init), 1e-3);
 }
 
-TEST(DeterminismTest, OneAndTwoThreadsAgreeClosely) {
-  // Two threads split the columns of every batch in two: the matrix products and the
-  // gradient sums run in another order, so the results agree to float rounding, not bit for
-  // bit. Two threads are themselves deterministic.
+TEST(DeterminismTest, OneAndTwoThreadsAgreeBitForBit) {
+  // the networks run on fixed blocks of samples whatever the thread count, and the blocks'
+  // sums are taken in block order: 1 and 2 threads give the same bits
   const RunResult one = TwoIterations(7, 1), two = TwoIterations(7, 2), again = TwoIterations(7, 2);
-  EXPECT_LT(MaxDiff(one.actor, two.actor), 1e-5);
-  EXPECT_LT(MaxDiff(one.critic, two.critic), 1e-5);
-  EXPECT_LT(MaxDiff(one.log_std, two.log_std), 1e-5);
-  EXPECT_NEAR(one.lr, two.lr, 1e-5 * one.lr);
+  EXPECT_EQ(one.actor, two.actor);
+  EXPECT_EQ(one.critic, two.critic);
+  EXPECT_EQ(one.log_std, two.log_std);
+  EXPECT_EQ(one.lr, two.lr);
   EXPECT_EQ(two.actor, again.actor);
   EXPECT_EQ(two.critic, again.critic);
 }
@@ -986,7 +1000,8 @@ TEST(NonFiniteTest, NanWeightStopsUpdateNamingTheLoss) {
     ppo.ProcessEnvStep(rewards, zeros, zeros);
   }
   ppo.ComputeReturns(obs, priv);
-  const std::vector<float> before(ppo.model().actor.params().begin(), ppo.model().actor.params().end());
+  const std::vector<float> before(ppo.model().actor.params().begin(),
+                                  ppo.model().actor.params().end());
   ppo.model().critic.params()[0] = std::numeric_limits<float>::quiet_NaN();
   const std::string msg = ErrorOf([&] { ppo.Update(); });
   EXPECT_NE(msg.find("loss"), std::string::npos) << msg;

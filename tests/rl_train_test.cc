@@ -5,6 +5,8 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sys/wait.h>
 
 #include "rl/runner.h"
 
@@ -145,6 +147,62 @@ TEST(TrainTest, BadCheckpointsAreNamed) {
     EXPECT_NE(std::string(e.what()).find("does not fit this configuration"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(TrainTest, NonFiniteWeightsStopTrainingWithoutAPoisonedCheckpoint) {
+  const fs::path dir = FreshDir("nan");
+  OnPolicyRunner r(SmallConfig(2, 3), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+  std::atomic<bool> stop{false};
+  r.Learn(&stop, [&](const IterationLog&) { stop = true; });  // one iteration, checkpointed
+  const auto read = [&] {
+    std::ifstream in(dir / "checkpoint.bin", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string good = read();
+  r.ppo().model().actor.params()[0] = std::numeric_limits<float>::quiet_NaN();
+  stop = false;
+  try {
+    r.Learn();
+    ADD_FAILURE() << "training went on with a NaN weight";
+  } catch (const NonFiniteError& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read(), good);  // the last good checkpoint is untouched
+  EXPECT_EQ(r.iteration(), 1);
+}
+
+// Runs the umv binary (CTest sets UMV_BINARY) and returns its exit status.
+int RunUmv(const std::string& args) {
+  const char* bin = std::getenv("UMV_BINARY");
+  if (bin == nullptr) return -1;
+  const int status = std::system((std::string(bin) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(TrainCliTest, SigtermCheckpointsAndResumeContinues) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const fs::path dir = FreshDir("cli");
+  // a long run stopped by SIGTERM after 3 s: a clean exit with a checkpoint
+  const int code = RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string() +
+                          " --envs 16 --iterations 100000 --seed 5 & pid=$!; sleep 3; "
+                          "kill -TERM $pid; wait $pid");
+  EXPECT_EQ(code, 0);
+  ASSERT_TRUE(fs::exists(dir / "checkpoint.bin"));
+  ASSERT_TRUE(fs::exists(dir / "policy.bin"));
+  std::ifstream log(dir / "log.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  ASSERT_GT(lines, 0);
+  // resume to two more iterations; a new run into the same folder is refused
+  EXPECT_EQ(RunUmv("train --resume " + dir.string() + " --iterations " +
+                   std::to_string(lines + 2)),
+            0);
+  std::ifstream log2(dir / "log.jsonl");
+  int lines2 = 0;
+  for (std::string line; std::getline(log2, line);) ++lines2;
+  EXPECT_EQ(lines2, lines + 2);
+  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string()), 2);
+  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml"), 2);  // --out missing
 }
 
 }  // namespace

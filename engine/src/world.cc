@@ -30,6 +30,10 @@ bool Finite3(const dReal* v) {
 // every set, and normalising a unit quaternion can move its last bit; iterating reaches a
 // fixed point, which Snapshot() stores and Restore() reproduces exactly.
 void SetCanonicalQuaternion(dBodyID body, const dReal* q_in) {
+  // already a fixed point when ODE's normalisation would scale by exactly 1 (its
+  // dNormalize4 multiplies by 1/sqrt(q . q)): nothing to do
+  const dReal l = q_in[0] * q_in[0] + q_in[1] * q_in[1] + q_in[2] * q_in[2] + q_in[3] * q_in[3];
+  if (dReal(1) / std::sqrt(l) == dReal(1) && dBodyGetQuaternion(body) == q_in) return;
   dQuaternion q = {q_in[0], q_in[1], q_in[2], q_in[3]};
   for (int k = 0; k < 8; ++k) {
     dBodySetQuaternion(body, q);
@@ -415,6 +419,12 @@ WheelGroundState World::wheel_ground_state(WheelId w) const {
   s.slip_lateral = v.dot(s.lateral_direction);
   s.normal_force = m.wheel_normal_force[static_cast<std::size_t>(w.index)];
   return s;
+}
+
+double World::wheel_normal_force(WheelId w) const {
+  ThrowUnless(w.index >= 0 && w.index < static_cast<int>(impl_->wheels.size()),
+              "World: wheel index out of range");
+  return impl_->wheel_normal_force[static_cast<std::size_t>(w.index)];
 }
 
 // ---- joints -------------------------------------------------------------------------------

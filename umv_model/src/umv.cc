@@ -307,6 +307,10 @@ engine::WheelGroundState UmvSim::rear_wheel_state() const {
   return world_->wheel_ground_state(rear_wheel_);
 }
 
+double UmvSim::MaxWheelNormalForce() const {
+  return std::max(world_->wheel_normal_force(front_wheel_), world_->wheel_normal_force(rear_wheel_));
+}
+
 bool UmvSim::BodyTouchedGround() const {
   const auto& w = *world_;
   return w.TouchedGround(bodies_.frame) || w.TouchedGround(bodies_.fork) ||

@@ -158,6 +158,8 @@ class World {
   WheelId AddWheel(BodyId b, const Vec3& axle, double ring_radius, double tube_radius,
                    MaterialId material);
   WheelGroundState wheel_ground_state(WheelId w) const;
+  /// The wheel's ground reaction in the last step [N] (cheaper than wheel_ground_state).
+  double wheel_normal_force(WheelId w) const;
 
   // ---- joints --------------------------------------------------------------------------
   /// A hinge between `child` and `parent` (parent may be kWorldBody) through `anchor`

@@ -31,8 +31,7 @@ bool UmvRobot::Step(std::span<const double> targets) {
   body_on_ground_ = false;
   for (int i = 0; i < sim_.params().sim.decimation; ++i) {
     if (sim_.PhysicsStep() != engine::StepStatus::kOk) return false;
-    max_contact_force_ = std::max({max_contact_force_, sim_.front_wheel_state().normal_force,
-                                   sim_.rear_wheel_state().normal_force});
+    max_contact_force_ = std::max(max_contact_force_, sim_.MaxWheelNormalForce());
     body_on_ground_ = body_on_ground_ || sim_.BodyTouchedGround();
   }
   return true;

@@ -110,6 +110,8 @@ class UmvSim {
 
   engine::WheelGroundState front_wheel_state() const;
   engine::WheelGroundState rear_wheel_state() const;
+  /// The larger of the two tyres' ground reactions in the last physics step [N].
+  double MaxWheelNormalForce() const;
   /// True when frame, fork or boing touched the ground in the last physics step.
   bool BodyTouchedGround() const;
   /// Roll (lean, + = right side down), pitch (+ = nose down) and yaw of the base [rad].
