@@ -46,6 +46,11 @@ void RunTrain(const TrainOptions& o) {
   if (!resuming && (o.stunt.empty() || o.out.empty()))
     throw common::ConfigError("umv train: give --stunt FILE and --out DIR (or --resume DIR)");
   const std::string dir = resuming ? o.resume : o.out;
+  if (resuming && (o.seed >= 0 || o.envs > 0 || o.driving_only))
+    throw common::ConfigError("umv train --resume " + dir +
+                              ": --seed, --envs and --driving-only are the run's own (see " + dir +
+                              "/config.yaml); only --iterations, --time-budget, --threads and "
+                              "--checkpoint-every can change");
 
   // what the run is: a new one from the options, or the one saved in DIR
   rl::TrainConfig config;
@@ -60,7 +65,8 @@ void RunTrain(const TrainOptions& o) {
     params_file = j.value("params", std::string());
     config = rl::LoadTrainConfig(dir + "/config.yaml");
   } else {
-    if (fs::exists(dir + "/checkpoint.bin"))
+    if (fs::exists(dir + "/checkpoint.bin") || fs::exists(dir + "/run.json") ||
+        fs::exists(dir + "/log.jsonl"))
       throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
                                 " or choose another --out");
     config = rl::LoadTrainConfig(o.config);
@@ -107,12 +113,15 @@ void RunTrain(const TrainOptions& o) {
       std::fflush(stdout);
     });
   } catch (const rl::NonFiniteError& e) {
-    throw std::runtime_error(
-        std::string(e.what()) + " at iteration " + std::to_string(runner.iteration() + 1) +
-        "; nothing was written for it. The last good checkpoint is " + dir +
-        "/checkpoint.bin (iteration " +
-        std::to_string(runner.iteration() - runner.iteration() % r.checkpoint_every) +
-        "); lower ppo.learning_rate or check the task config, then --resume " + dir);
+    const std::string last =
+        runner.last_checkpoint() < 0
+            ? "there is no checkpoint yet; start again with a lower ppo.learning_rate"
+            : "the last good checkpoint is " + dir + "/checkpoint.bin (iteration " +
+                  std::to_string(runner.last_checkpoint()) +
+                  "); lower ppo.learning_rate or check the task config, then --resume " + dir;
+    throw std::runtime_error(std::string(e.what()) + " at iteration " +
+                             std::to_string(runner.iteration() + 1) +
+                             "; nothing was written for it: " + last);
   }
   if (tty) fmt::print("\n");
   if (g_stop_requested)

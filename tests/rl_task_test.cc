@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 #include <numbers>
 
 #include "rl/config.h"
@@ -11,6 +12,7 @@
 #include "rl/runner.h"
 #include "rl/tasks/lineride.h"
 #include "rl/tasks/stunt_tracker.h"
+#include "rl/thread_pool.h"
 #include "rl/vec_env.h"
 
 namespace rl {
@@ -369,6 +371,37 @@ TEST(LineRideEnvTest, ObservationNoiseHasThePapersScale) {
     ASSERT_LE(std::abs(g), 0.015 + 1e-6);
   }
   EXPECT_NEAR(std::sqrt(sum2 / n), 0.1, 0.015);  // N(0, 0.1) rad/s
+}
+
+TEST(ThreadPoolTest, AnExceptionInAChunkReachesTheCallerAfterAllChunks) {
+  ThreadPool pool(2);
+  std::vector<int> done(10, 0);
+  auto job = [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      if (i == 7) throw std::runtime_error("chunk failed at 7");
+      done[static_cast<std::size_t>(i)] = 1;
+    }
+  };
+  EXPECT_THROW(pool.ParallelFor(10, job), std::runtime_error);
+  EXPECT_EQ(done[0] + done[1] + done[2] + done[3] + done[4], 5);  // the other chunk ran
+  // the pool is still usable
+  std::vector<int> again(10, 0);
+  pool.ParallelFor(10, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) again[static_cast<std::size_t>(i)] = 1;
+  });
+  EXPECT_EQ(std::accumulate(again.begin(), again.end(), 0), 10);
+}
+
+TEST(StuntTrackerTest, AFlightStillGoingAtTheEndIsMeasured) {
+  const StuntSpec spec = StraightStunt(3, 0.3);
+  StuntTracker t(spec);
+  t.Start(Quat::Identity());
+  (void)t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt);
+  (void)t.Update(Vec3(0.2, 0, 0.05), Quat::Identity(), true, kDt);
+  (void)t.Update(Vec3(0.4, 0, 0.10), Quat::Identity(), true, kDt);
+  t.Abort();  // a fall, say, before landing
+  EXPECT_NEAR(t.metrics().airborne_length, 0.2, 1e-12);
+  EXPECT_NEAR(t.metrics().airborne_time, kDt, 1e-12);
 }
 
 TEST(VecEnvTest, BitIdenticalWhateverTheThreadCount) {

@@ -237,6 +237,7 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   file.PutString(p.data());
   file.Put(Fnv1a64(p.data()));
   common::WriteFileAtomic(path, file.data());
+  last_checkpoint_ = iteration_;
 }
 
 void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
@@ -275,6 +276,7 @@ void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
     ppo_->set_learning_rate(p.Get<double>());
     ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
     envs_->LoadState(p);
+    last_checkpoint_ = iteration_;
   } catch (const TruncatedError&) {
     throw common::ConfigError(path + ": truncated: the checkpoint ends early");
   } catch (const std::invalid_argument& e) {

@@ -40,9 +40,15 @@ void ThreadPool::Work(int worker) {
       n = job_n_;
     }
     const auto [begin, end] = Chunk(n, size(), worker);
-    if (begin < end) (*job)(begin, end);
+    std::exception_ptr error;
+    try {
+      if (begin < end) (*job)(begin, end);
+    } catch (...) {
+      error = std::current_exception();
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (error && !error_) error_ = error;
       if (--pending_ == 0) done_.notify_one();
     }
   }
@@ -61,11 +67,20 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int, int)>& fn) {
     ++generation_;
   }
   start_.notify_all();
-  // the calling thread takes chunk 0
+  // the calling thread takes chunk 0; the workers must finish before fn goes out of scope
+  std::exception_ptr error;
   const auto [begin, end] = Chunk(n, size(), 0);
-  if (begin < end) fn(begin, end);
+  try {
+    if (begin < end) fn(begin, end);
+  } catch (...) {
+    error = std::current_exception();
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return pending_ == 0; });
+  if (!error) error = error_;
+  error_ = nullptr;
+  lock.unlock();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace rl

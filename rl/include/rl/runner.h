@@ -78,6 +78,8 @@ class OnPolicyRunner {
   Policy ExportPolicy() const;
 
   int iteration() const { return iteration_; }
+  /// Iteration of the last checkpoint written or loaded, or -1 when there is none.
+  int last_checkpoint() const { return last_checkpoint_; }
   std::int64_t env_steps() const { return env_steps_; }
   const TrainConfig& config() const { return config_; }
   Ppo& ppo() { return *ppo_; }
@@ -91,6 +93,7 @@ class OnPolicyRunner {
   std::unique_ptr<VecEnv> envs_;
   std::unique_ptr<Ppo> ppo_;
   int iteration_ = 0;
+  mutable int last_checkpoint_ = -1;
   std::int64_t env_steps_ = 0;
   std::vector<float> actions_;
 };

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -18,8 +19,9 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
-  /// Calls fn(begin, end) on contiguous, fixed chunks of [0, n) in parallel and waits.
-  /// The chunking depends only on n and size(), never on timing.
+  /// Calls fn(begin, end) on contiguous, fixed chunks of [0, n) in parallel and waits for
+  /// all of them. The chunking depends only on n and size(), never on timing. If a chunk
+  /// throws, the first exception is rethrown here after every chunk has finished.
   void ParallelFor(int n, const std::function<void(int, int)>& fn);
 
  private:
@@ -33,6 +35,7 @@ class ThreadPool {
   long generation_ = 0;
   int pending_ = 0;
   bool stop_ = false;
+  std::exception_ptr error_;  // the first exception a worker's chunk threw
 };
 
 }  // namespace rl

@@ -164,6 +164,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
   terms_.fill(0.0);
 
   // policy action -> robot targets
+  if (action.size() != 4)
+    throw std::invalid_argument("LineRideEnv::Step: expected 4 action entries, got " +
+                                std::to_string(action.size()));
   std::array<float, 4> a{};
   std::array<double, 4> targets{};
   const float clip = static_cast<float>(config_.actions.clip);
@@ -246,12 +249,12 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
           e.waypoint = tracker_.metrics().waypoints_reached - s.waypoints_reached + k + 1;
           events_.push_back(e);
         }
-        if (s.key_orientations_met > 0) {
+        for (int k = 0; k < s.key_orientations_met; ++k) {
           StuntEvent e;
           e.type = StuntEvent::Type::kKeyOrientationMet;
           e.time = time_;
           e.attempt = attempts_;
-          e.key = tracker_.metrics().key_orientations_met - 1;
+          e.key = tracker_.metrics().key_orientations_met - s.key_orientations_met + k;
           events_.push_back(e);
         }
       }

@@ -55,8 +55,7 @@ void StuntTracker::Start(const Quat& orientation) {
   nearest_ = 0;
   was_airborne_ = false;
   z_prev_ = 0.0;
-  // a sequence at the very start of the list begins right away
-  EnterSequenceTarget(orientation);
+  (void)orientation;  // a sequence always follows a position-based key (the parser checks)
 }
 
 bool StuntTracker::in_sequence() const {
@@ -70,6 +69,15 @@ double StuntTracker::distance_budget() const {
 
 void StuntTracker::Fail(StuntStep& out, StuntFailure f) {
   out.failure = f;
+  End();
+}
+
+// ends the attempt; a flight still going counts up to now
+void StuntTracker::End() {
+  if (active_ && was_airborne_) {
+    metrics_.airborne_length = std::max(metrics_.airborne_length, (x_prev_ - takeoff_).head<2>().norm());
+    metrics_.airborne_time = std::max(metrics_.airborne_time, metrics_.duration - takeoff_time_);
+  }
   active_ = false;
 }
 
@@ -84,17 +92,15 @@ void StuntTracker::EnterSequenceTarget(const Quat& q) {
 // waypoint `waypoint` was just reached: resolve the position-based key orientations on it
 void StuntTracker::ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out) {
   const auto& keys = spec_.key_orientations;
-  // a sequence still running when a later position-based key's waypoint comes is incomplete
+  // a sequence still running when its closing key's waypoint comes is incomplete (the
+  // parser puts a position-based key after every sequence)
   if (in_sequence()) {
-    for (std::size_t k = key_cursor_; k < keys.size(); ++k) {
-      if (keys[k].kind == KeyOrientationKind::kPosition) {
-        if (keys[k].waypoint <= waypoint) {
-          out.failed_key = static_cast<int>(key_cursor_);
-          out.failed_theta = theta_prev_;
-          Fail(out, StuntFailure::kSequenceIncomplete);
-        }
-        break;
-      }
+    std::size_t k = key_cursor_;
+    while (k < keys.size() && keys[k].kind == KeyOrientationKind::kSequence) ++k;
+    if (k < keys.size() && keys[k].waypoint <= waypoint) {
+      out.failed_key = static_cast<int>(key_cursor_);
+      out.failed_theta = theta_prev_;
+      Fail(out, StuntFailure::kSequenceIncomplete);
     }
     return;
   }
@@ -157,7 +163,7 @@ StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, doub
     if (!active_) return out;
     if (goal_ == last) {
       out.finished = true;
-      active_ = false;
+      End();
       return out;
     }
     ++goal_;
@@ -172,7 +178,7 @@ StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, doub
   return out;
 }
 
-void StuntTracker::Abort() { active_ = false; }
+void StuntTracker::Abort() { End(); }
 
 void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, double dt) {
   StuntMetrics& m = metrics_;
@@ -182,8 +188,7 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
   m.final_yaw_deg = rpy.z();
 
   // pitch when the rise falls through 15 cm after an apex above it
-  if (!m.pitch_at_15cm_valid && m.apex_height >= kPitchProbeHeight && z_prev_ >= kPitchProbeHeight &&
-      x.z() < kPitchProbeHeight) {
+  if (!m.pitch_at_15cm_valid && z_prev_ >= kPitchProbeHeight && x.z() < kPitchProbeHeight) {
     m.pitch_at_15cm_deg = rpy.y();
     m.pitch_at_15cm_valid = true;
   }

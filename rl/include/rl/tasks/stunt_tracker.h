@@ -63,7 +63,8 @@ class StuntTracker {
  public:
   explicit StuntTracker(const StuntSpec& spec);
 
-  /// Starts a stunt at the trigger point with the base's trigger-frame orientation.
+  /// Starts a stunt at the trigger point with the base's trigger-frame orientation (a
+  /// stunt file's key orientations always begin with a position-based one).
   void Start(const Quat& orientation);
   /// One policy step later: base position x (x_stunt) and orientation in the trigger frame,
   /// whether the robot is airborne, and the policy step dt [s].
@@ -92,6 +93,7 @@ class StuntTracker {
   void ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out);
   void UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, double dt);
   void Fail(StuntStep& out, StuntFailure f);
+  void End();
 
   const StuntSpec& spec_;
   bool active_ = false;
