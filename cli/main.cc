@@ -19,6 +19,7 @@
 // verbs registered from their own files; their work runs in CLI11 callbacks inside parse()
 void AddExportCommand(CLI::App& app);  // export_cmd.cc
 void AddTrainCommand(CLI::App& app);   // train_cmd.cc
+void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
 
 namespace {
 
@@ -235,6 +236,7 @@ int main(int argc, char** argv) {
 
   AddExportCommand(app);
   AddTrainCommand(app);
+  AddEvalCommand(app);
 
   // one try for parsing and running: verbs with callbacks throw out of app.parse()
   try {
@@ -244,7 +246,7 @@ int main(int argc, char** argv) {
     if (*show_cmd) return ParamsShow(show_path);
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
-    if (app.got_subcommand("export") || app.got_subcommand("train"))
+    if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval"))
       return kExitOk;  // done by their callbacks
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);

@@ -1,0 +1,87 @@
+// umv eval: in-process evaluation of a policy on its stunt, 3 consecutive stunts per
+// episode as in the paper, printed and optionally written as JSON.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <memory>
+
+#include "common/fields.h"
+#include "rl/evaluation.h"
+#include "rl/runner.h"
+
+namespace {
+
+struct EvalOptions {
+  std::string policy, stunt, json, params;
+  rl::EvalConfig config;
+  bool no_randomization = false;
+};
+
+void RunEval(const EvalOptions& o) {
+  const rl::Policy policy = rl::LoadPolicy(o.policy);
+  const std::string stunt_file = o.stunt.empty() ? policy.stunt_file : o.stunt;
+  if (stunt_file.empty())
+    throw common::ConfigError(o.policy + ": names no stunt file; give --stunt FILE");
+  const rl::StuntSpec stunt = rl::LoadStunt(stunt_file);
+  // the task as the policy was trained on it
+  const rl::TaskConfig task =
+      policy.config_yaml.empty() ? rl::TaskConfig{}
+                                 : rl::ParseTrainConfig(policy.config_yaml, o.policy + " (its config)").task;
+  const umv::UmvParams params = o.params.empty() ? umv::UmvParams{} : umv::LoadParams(o.params);
+  rl::EvalConfig config = o.config;
+  config.randomize = !o.no_randomization;
+  const rl::EvalResult r = rl::Evaluate(policy, stunt, task, params, config);
+
+  fmt::print("{} on {}: {} episodes, {} stunts triggered\n", o.policy, stunt.name, r.episodes,
+             r.attempts);
+  fmt::print("  success rate {:.1f}% ({} of {}), mean score {:.2f} of {}; scores 0/1/2/3: "
+             "{}/{}/{}/{}\n",
+             100.0 * r.success_rate, r.successes, r.attempts, r.mean_score,
+             config.stunts_per_episode, r.score_histogram[0], r.score_histogram[1],
+             r.score_histogram[2], r.score_histogram[3]);
+  fmt::print("  successful stunts: apex {:.3f} m, airborne {:.3f} m, {:.2f} s, guideline "
+             "distance mean {:.3f} m max {:.3f} m\n",
+             r.mean_apex_height, r.mean_airborne_length, r.mean_duration,
+             r.mean_guideline_distance, r.max_guideline_distance);
+  if (r.pitch_samples > 0)
+    fmt::print("  pitch at 15 cm before landing: mean {:.1f} deg (min {:.1f}, max {:.1f}, {} "
+               "stunts)\n",
+               r.mean_pitch_at_15cm_deg, r.min_pitch_at_15cm_deg, r.max_pitch_at_15cm_deg,
+               r.pitch_samples);
+  fmt::print("  driving: speed error {:.3f} m/s, yaw-rate error {:.3f} rad/s, falls {}\n",
+             r.mean_speed_error, r.mean_yaw_rate_error, r.falls);
+  for (const auto& [reason, n] : r.failures) fmt::print("  failed: {} x{}\n", reason, n);
+  if (!o.json.empty()) {
+    common::WriteFileAtomic(o.json, r.ToJson(o.policy, stunt.name));
+    fmt::print("written {}\n", o.json);
+  }
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app) {
+  auto o = std::make_shared<EvalOptions>();
+  auto* cmd = app.add_subcommand(
+      "eval", "Evaluate a policy: 3 consecutive stunts per episode, driving between them");
+  cmd->add_option("--policy", o->policy, "policy file (policy.bin of a run)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--stunt", o->stunt, "stunt file; default: the one the policy was trained on")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--episodes", o->config.episodes, "episodes")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--stunts-per-episode", o->config.stunts_per_episode, "triggers per episode")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->config.seed, "evaluation seed (use one not used in training)")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->config.threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--no-randomization", o->no_randomization, "evaluate without domain randomization");
+  cmd->add_option("--json", o->json, "write the results as JSON to this file");
+  cmd->callback([o] { RunEval(*o); });
+}

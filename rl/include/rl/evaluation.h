@@ -1,0 +1,58 @@
+// In-process evaluation of a policy on its stunt, the way the paper scores it: each episode
+// drives on random commands and triggers the stunt a fixed number of times (3), with a
+// driving interval before each trigger; the episode's score is how many succeeded.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rl/config.h"
+#include "rl/guideline.h"
+#include "rl/policy.h"
+#include "umv_model/params.h"
+
+namespace rl {
+
+struct EvalConfig {
+  int episodes = 50;             ///< episodes to run
+  int stunts_per_episode = 3;    ///< triggers per episode (the paper: 3 consecutive)
+  std::uint64_t seed = 1000;     ///< use seeds not used in training
+  bool randomize = true;         ///< domain randomization on
+  int threads = 2;
+  double max_episode_s = 60.0;   ///< safety cap per episode [s]
+};
+
+/// Means are over the attempts they apply to; counts are totals.
+struct EvalResult {
+  int episodes = 0;
+  int attempts = 0;              ///< stunts triggered
+  int successes = 0;
+  double success_rate = 0.0;
+  std::array<int, 4> score_histogram{};  ///< episodes with 0, 1, 2, 3 successes
+  double mean_score = 0.0;
+  // of the successful attempts
+  double mean_apex_height = 0.0;       ///< [m]
+  double mean_airborne_length = 0.0;   ///< [m]
+  double mean_duration = 0.0;          ///< [s]
+  double mean_guideline_distance = 0.0, max_guideline_distance = 0.0;  ///< [m]
+  int pitch_samples = 0;               ///< attempts whose rise fell through 0.15 m
+  double mean_pitch_at_15cm_deg = 0.0, min_pitch_at_15cm_deg = 0.0, max_pitch_at_15cm_deg = 0.0;
+  // driving
+  double mean_speed_error = 0.0;       ///< |v - v_cmd| over driving steps [m/s]
+  double mean_yaw_rate_error = 0.0;    ///< [rad/s]
+  int falls = 0;
+  std::map<std::string, int> failures; ///< by reason (StuntFailureName)
+  /// JSON text of the result (the keys of this struct, snake_case).
+  std::string ToJson(const std::string& policy, const std::string& stunt) const;
+};
+
+/// Runs `config.episodes` episodes of `policy` on `stunt` (the policy's mean action). An
+/// episode ends after its last stunt has ended and one more driving interval, on any
+/// termination (the remaining stunts count as failed), or at the cap. Results depend only
+/// on the seed, not on the thread count.
+EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
+                    const umv::UmvParams& params, const EvalConfig& config);
+
+}  // namespace rl

@@ -1,0 +1,163 @@
+#include "rl/evaluation.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <memory>
+
+#include "rl/random.h"
+#include "rl/robots/umv_robot.h"
+#include "rl/tasks/lineride.h"
+#include "rl/thread_pool.h"
+
+namespace rl {
+namespace {
+
+// what one episode produced
+struct EpisodeOutcome {
+  std::vector<StuntEvent> ends;  // kSucceeded / kFailed events
+  int successes = 0;
+  int attempts = 0;
+  bool fell = false;
+  EpisodeStats stats;
+};
+
+EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
+                          const TaskConfig& task, const umv::UmvParams& params,
+                          const EvalConfig& config, std::uint64_t seed) {
+  LineRideOptions options;
+  options.auto_trigger = false;  // the evaluation triggers
+  options.time_limit = false;
+  options.randomize = config.randomize;
+  options.record_events = true;
+  LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
+  env.Reset(seed);
+  Rng rng(DeriveSeed(seed, 0xE7A1));
+  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  MatF x(Obs::kSize, 1), action;
+  EpisodeOutcome out;
+  double next_trigger = rng.Uniform(task.episode.switch_s.min, task.episode.switch_s.max);
+  double end_time = config.max_episode_s;
+  while (env.time() < end_time) {
+    // trigger after each driving interval, until the episode's stunts are used up
+    if (env.mode() == Mode::kDriving && out.attempts < config.stunts_per_episode &&
+        env.time() >= next_trigger) {
+      env.TriggerStunt();
+      ++out.attempts;
+    }
+    env.Observe(obs, priv);
+    x = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1);
+    policy.Act(x, action);
+    const Mode before = env.mode();
+    const EnvStep s = env.Step(std::span<const float>(action.data(), 4));
+    if (s.terminated) break;
+    if (before == Mode::kStunt && env.mode() == Mode::kDriving) {
+      // a stunt ended well: drive a new interval, and after the last one, once more
+      next_trigger = env.time() + rng.Uniform(task.episode.switch_s.min, task.episode.switch_s.max);
+      if (out.attempts == config.stunts_per_episode) end_time = std::min(end_time, next_trigger);
+    }
+  }
+  for (const StuntEvent& e : env.events())
+    if (e.type == StuntEvent::Type::kSucceeded || e.type == StuntEvent::Type::kFailed)
+      out.ends.push_back(e);
+  for (const StuntEvent& e : out.ends)
+    if (e.type == StuntEvent::Type::kSucceeded) ++out.successes;
+  out.stats = env.episode();
+  out.fell = out.stats.falls > 0;
+  return out;
+}
+
+}  // namespace
+
+EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
+                    const umv::UmvParams& params, const EvalConfig& config) {
+  const auto spec = std::make_shared<const StuntSpec>(stunt);
+  std::vector<EpisodeOutcome> outcomes(static_cast<std::size_t>(config.episodes));
+  ThreadPool pool(config.threads);
+  pool.ParallelFor(config.episodes, [&](int begin, int end) {
+    for (int e = begin; e < end; ++e)
+      outcomes[static_cast<std::size_t>(e)] =
+          RunEpisode(policy, spec, task, params, config, DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
+  });
+
+  // aggregate in episode order
+  EvalResult r;
+  r.episodes = config.episodes;
+  int driving_steps = 0;
+  double speed_error = 0.0, yaw_error = 0.0;
+  for (const EpisodeOutcome& o : outcomes) {
+    r.attempts += o.attempts;
+    r.successes += o.successes;
+    ++r.score_histogram[static_cast<std::size_t>(std::min(o.successes, 3))];
+    r.falls += o.stats.falls;
+    driving_steps += o.stats.driving_steps;
+    speed_error += o.stats.speed_error_sum;
+    yaw_error += o.stats.yaw_rate_error_sum;
+    int ended = 0;
+    for (const StuntEvent& e : o.ends) {
+      ++ended;
+      if (e.type == StuntEvent::Type::kFailed) {
+        ++r.failures[std::string(StuntFailureName(e.failure))];
+        continue;
+      }
+      const StuntMetrics& m = e.metrics;
+      r.mean_apex_height += m.apex_height;
+      r.mean_airborne_length += m.airborne_length;
+      r.mean_duration += m.duration;
+      r.mean_guideline_distance += m.mean_distance;
+      r.max_guideline_distance = std::max(r.max_guideline_distance, m.max_distance);
+      if (m.pitch_at_15cm_valid) {
+        r.min_pitch_at_15cm_deg =
+            r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::min(r.min_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
+        r.max_pitch_at_15cm_deg =
+            r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::max(r.max_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
+        r.mean_pitch_at_15cm_deg += m.pitch_at_15cm_deg;
+        ++r.pitch_samples;
+      }
+    }
+    // attempts cut short by a termination have no end event of their own
+    if (o.attempts > ended) r.failures["episode_terminated"] += o.attempts - ended;
+  }
+  if (r.successes > 0) {
+    r.mean_apex_height /= r.successes;
+    r.mean_airborne_length /= r.successes;
+    r.mean_duration /= r.successes;
+    r.mean_guideline_distance /= r.successes;
+  }
+  if (r.pitch_samples > 0) r.mean_pitch_at_15cm_deg /= r.pitch_samples;
+  r.success_rate = r.attempts > 0 ? static_cast<double>(r.successes) / r.attempts : 0.0;
+  r.mean_score = static_cast<double>(r.successes) / std::max(1, r.episodes);
+  if (driving_steps > 0) {
+    r.mean_speed_error = speed_error / driving_steps;
+    r.mean_yaw_rate_error = yaw_error / driving_steps;
+  }
+  return r;
+}
+
+std::string EvalResult::ToJson(const std::string& policy, const std::string& stunt) const {
+  nlohmann::json j;
+  j["policy"] = policy;
+  j["stunt"] = stunt;
+  j["episodes"] = episodes;
+  j["attempts"] = attempts;
+  j["successes"] = successes;
+  j["success_rate"] = success_rate;
+  j["score_histogram"] = score_histogram;
+  j["mean_score"] = mean_score;
+  j["mean_apex_height"] = mean_apex_height;
+  j["mean_airborne_length"] = mean_airborne_length;
+  j["mean_duration"] = mean_duration;
+  j["mean_guideline_distance"] = mean_guideline_distance;
+  j["max_guideline_distance"] = max_guideline_distance;
+  j["pitch_samples"] = pitch_samples;
+  j["mean_pitch_at_15cm_deg"] = mean_pitch_at_15cm_deg;
+  j["min_pitch_at_15cm_deg"] = min_pitch_at_15cm_deg;
+  j["max_pitch_at_15cm_deg"] = max_pitch_at_15cm_deg;
+  j["mean_speed_error"] = mean_speed_error;
+  j["mean_yaw_rate_error"] = mean_yaw_rate_error;
+  j["falls"] = falls;
+  j["failures"] = failures;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace rl

@@ -1,0 +1,89 @@
+// rl/evaluation: the paper's 3-stunts-per-episode scoring, its invariants, determinism
+// (same seed, any thread count) and `umv eval` with its JSON.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "rl/evaluation.h"
+#include "rl/ppo.h"
+#include "rl/tasks/lineride.h"
+
+namespace rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// an untrained policy: near-zero actions (the nominal pose, a standing rear wheel)
+Policy UntrainedPolicy() {
+  PpoConfig c;
+  Rng rng(5);
+  ActorCritic ac(Obs::kSize, PrivilegedObs::kSize, 4, c, rng);
+  Policy p;
+  p.actor = ac.actor;
+  p.normalizer = ac.actor_normalizer;
+  p.log_std = ac.log_std;
+  p.stunt = "MiniHop";
+  p.stunt_file = "stunts/minihop.yaml";
+  return p;
+}
+
+TEST(EvaluationTest, InvariantsAndDeterminism) {
+  const Policy policy = UntrainedPolicy();
+  const StuntSpec stunt = LoadStunt("stunts/minihop.yaml");
+  EvalConfig c;
+  c.episodes = 12;
+  c.threads = 2;
+  const EvalResult a = Evaluate(policy, stunt, TaskConfig{}, umv::UmvParams{}, c);
+  c.threads = 1;
+  const EvalResult b = Evaluate(policy, stunt, TaskConfig{}, umv::UmvParams{}, c);
+  EXPECT_EQ(a.ToJson("p", "s"), b.ToJson("p", "s"));  // any thread count, same bits
+  EXPECT_EQ(a.episodes, 12);
+  EXPECT_EQ(a.score_histogram[0] + a.score_histogram[1] + a.score_histogram[2] +
+                a.score_histogram[3],
+            12);
+  EXPECT_LE(a.successes, a.attempts);
+  EXPECT_LE(a.attempts, 3 * 12);
+  int failed = 0;
+  for (const auto& [reason, n] : a.failures) failed += n;
+  EXPECT_EQ(a.successes + failed, a.attempts);  // every triggered stunt has one outcome
+  if (a.attempts > 0) {
+    EXPECT_DOUBLE_EQ(a.success_rate, static_cast<double>(a.successes) / a.attempts);
+  }
+  // an untrained policy does not hop
+  EXPECT_LT(a.success_rate, 0.5);
+}
+
+int RunUmv(const std::string& args) {
+  const char* bin = std::getenv("UMV_BINARY");
+  if (bin == nullptr) return -1;
+  const int status = std::system((std::string(bin) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const fs::path dir = fs::temp_directory_path() / "umv_eval_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  SavePolicy(UntrainedPolicy(), (dir / "policy.bin").string());
+  ASSERT_EQ(RunUmv("eval --policy " + (dir / "policy.bin").string() + " --episodes 6 --json " +
+                   (dir / "eval.json").string()),
+            0);
+  std::ifstream in(dir / "eval.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["episodes"], 6);
+  EXPECT_TRUE(j.contains("attempts"));
+  EXPECT_TRUE(j.contains("success_rate"));
+  EXPECT_EQ(j["score_histogram"].size(), 4u);
+  EXPECT_EQ(j["stunt"], "MiniHop");
+  EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()), 2);
+  std::ofstream(dir / "bad.bin") << "not a policy";
+  EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()), 2);
+}
+
+}  // namespace
+}  // namespace rl
