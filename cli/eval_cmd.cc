@@ -27,7 +27,7 @@ void RunEval(const EvalOptions& o) {
   const rl::TaskConfig task =
       policy.config_yaml.empty() ? rl::TaskConfig{}
                                  : rl::ParseTrainConfig(policy.config_yaml, o.policy + " (its config)").task;
-  const umv::UmvParams params = o.params.empty() ? umv::UmvParams{} : umv::LoadParams(o.params);
+  const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
   rl::EvalConfig config = o.config;
   config.randomize = !o.no_randomization;
   const rl::EvalResult r = rl::Evaluate(policy, stunt, task, params, config);

@@ -27,10 +27,6 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;
 
-umv::UmvParams LoadOrDefault(const std::string& path) {
-  return path.empty() ? umv::UmvParams{} : umv::LoadParams(path);
-}
-
 // ---- umv params ---------------------------------------------------------------------------
 
 int ParamsCheck(const std::string& path) {
@@ -41,7 +37,7 @@ int ParamsCheck(const std::string& path) {
 }
 
 int ParamsShow(const std::string& path) {
-  fmt::print("{}", umv::FormatParams(LoadOrDefault(path)));
+  fmt::print("{}", umv::FormatParams(umv::LoadParamsOrDefaults(path)));
   return kExitOk;
 }
 
@@ -175,7 +171,7 @@ bool HopScenario(umv::UmvSim& sim, const SimOptions& o, TrajectoryLog& log, doub
 }
 
 int Sim(const SimOptions& o) {
-  umv::UmvSim sim(LoadOrDefault(o.params));
+  umv::UmvSim sim(umv::LoadParamsOrDefaults(o.params));
   fmt::print("UMV: {:.1f} kg, centre of mass {:.3f} m high, dt {} s, policy every {} steps\n",
              sim.world().TotalMass(), sim.CenterOfMass().z(), sim.params().sim.dt,
              sim.params().sim.decimation);

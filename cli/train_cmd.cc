@@ -80,7 +80,7 @@ void RunTrain(const TrainOptions& o) {
   if (o.checkpoint_every > 0) r.checkpoint_every = o.checkpoint_every;
   if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
   if (o.driving_only) r.driving_only = true;
-  const umv::UmvParams params = params_file.empty() ? umv::UmvParams{} : umv::LoadParams(params_file);
+  const umv::UmvParams params = umv::LoadParamsOrDefaults(params_file);
 
   rl::OnPolicyRunner runner(config, stunt, params, dir);
   if (resuming) {

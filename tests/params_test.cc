@@ -11,10 +11,13 @@
 #include <fstream>
 #include <string>
 
+#include "umv_cli.h"
 #include "umv_model/params.h"
 
 namespace umv {
 namespace {
+
+using umv_test::RunUmv;
 
 namespace fs = std::filesystem;
 
@@ -93,19 +96,6 @@ TEST(ParamsTest, MalformedFilesNameFileKeyAndFix) {
   EXPECT_THROW(LoadParams("/nonexistent/umv.yaml"), ParamError);
 }
 
-// Runs the umv binary (path from CTest's UMV_BINARY) and returns its exit code and stderr.
-std::pair<int, std::string> RunUmv(const std::string& args) {
-  const char* bin = std::getenv("UMV_BINARY");
-  if (bin == nullptr) return {-1, "UMV_BINARY not set: run through ctest"};
-  const fs::path err = fs::temp_directory_path() / ("umv_cli_err_" + std::to_string(getpid()));
-  const std::string cmd = std::string(bin) + " " + args + " >/dev/null 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::remove(err);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
-}
-
 TEST(ParamsCliTest, MalformedFileExitsWithCodeTwoAndTheError) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   const fs::path bad = fs::temp_directory_path() / "umv_cli_bad.yaml";
@@ -113,15 +103,15 @@ TEST(ParamsCliTest, MalformedFileExitsWithCodeTwoAndTheError) {
     std::ofstream out(bad);
     out << "actuators:\n  lower_body:\n    torque_limit: lots\n";
   }
-  const auto [code, err] = RunUmv("params check " + bad.string());
+  const auto [code, out, err] = RunUmv("params check " + bad.string());
   EXPECT_EQ(code, 2);
   EXPECT_EQ(err, "error: " + bad.string() +
                      ": actuators.lower_body.torque_limit: expected a number [N m], got "
                      "\"lots\"\n");
   fs::remove(bad);
-  EXPECT_EQ(RunUmv("params check umv_model/params/umv.yaml").first, 0);
-  EXPECT_EQ(RunUmv("sim --scenario nosuch").first, 2);
-  EXPECT_EQ(RunUmv("params check /nonexistent.yaml").first, 2);
+  EXPECT_EQ(RunUmv("params check umv_model/params/umv.yaml").code, 0);
+  EXPECT_EQ(RunUmv("sim --scenario nosuch").code, 2);
+  EXPECT_EQ(RunUmv("params check /nonexistent.yaml").code, 2);
 }
 
 }  // namespace

@@ -11,9 +11,12 @@
 #include "rl/evaluation.h"
 #include "rl/ppo.h"
 #include "rl/tasks/lineride.h"
+#include "umv_cli.h"
 
 namespace rl {
 namespace {
+
+using umv_test::RunUmv;
 
 namespace fs = std::filesystem;
 
@@ -57,13 +60,6 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
   EXPECT_LT(a.success_rate, 0.5);
 }
 
-int RunUmv(const std::string& args) {
-  const char* bin = std::getenv("UMV_BINARY");
-  if (bin == nullptr) return -1;
-  const int status = std::system((std::string(bin) + " " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   const fs::path dir = fs::temp_directory_path() / "umv_eval_test";
@@ -71,7 +67,8 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   fs::create_directories(dir);
   SavePolicy(UntrainedPolicy(), (dir / "policy.bin").string());
   ASSERT_EQ(RunUmv("eval --policy " + (dir / "policy.bin").string() + " --episodes 6 --json " +
-                   (dir / "eval.json").string()),
+                   (dir / "eval.json").string())
+                .code,
             0);
   std::ifstream in(dir / "eval.json");
   const auto j = nlohmann::json::parse(in);
@@ -80,9 +77,9 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   EXPECT_TRUE(j.contains("success_rate"));
   EXPECT_EQ(j["score_histogram"].size(), 4u);
   EXPECT_EQ(j["stunt"], "MiniHop");
-  EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()), 2);
+  EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()).code, 2);
   std::ofstream(dir / "bad.bin") << "not a policy";
-  EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()), 2);
+  EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()).code, 2);
 }
 
 }  // namespace

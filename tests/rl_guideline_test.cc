@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rl/guideline.h"
+#include "umv_cli.h"
 
 namespace rl {
 namespace {
@@ -288,36 +289,11 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
 }
 
 // Runs the umv binary (path from CTest's UMV_BINARY); returns exit code, stdout and stderr.
-struct UmvRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-UmvRun RunUmv(const std::string& args) {
-  const char* bin = std::getenv("UMV_BINARY");
-  if (bin == nullptr) return {-1, "", "UMV_BINARY not set: run through ctest"};
-  const std::string tag = std::to_string(getpid());
-  const fs::path out = fs::temp_directory_path() / ("umv_guideline_out_" + tag);
-  const fs::path err = fs::temp_directory_path() / ("umv_guideline_err_" + tag);
-  const std::string cmd =
-      std::string(bin) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  UmvRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
-
 TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   std::string args = "guideline check";
   for (const auto& path : kShipped) args += " " + path;
-  const UmvRun r = RunUmv(args);
+  const umv_test::UmvRun r = umv_test::RunUmv(args);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (12 waypoints, 1.257 m, 1 key orientations)\n"),
@@ -328,7 +304,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
       << r.out;
   for (const auto& path : kShipped) EXPECT_NE(r.out.find(path + ": ok ("), std::string::npos);
 
-  const UmvRun show = RunUmv("guideline show stunts/minihop.yaml");
+  const umv_test::UmvRun show = umv_test::RunUmv("guideline show stunts/minihop.yaml");
   EXPECT_EQ(show.code, 0);
   EXPECT_NE(show.out.find("MiniHop: a small hop"), std::string::npos) << show.out;
   EXPECT_NE(show.out.find("at waypoint 7"), std::string::npos) << show.out;
@@ -343,14 +319,14 @@ TEST(GuidelineCliTest, MalformedFileExitsWithCodeTwoAndTheError) {
     out << "name: Bad\nguideline:\n  type: polyline\n  points: [[0, 0, 0], [1, 0, 0]]\n"
            "waypoints: 4\nkey_orientations:\n  - {waypoint: 2, pitch_deg: abc}\n";
   }
-  const UmvRun r = RunUmv("guideline check stunts/minihop.yaml " + bad.string());
+  const umv_test::UmvRun r = umv_test::RunUmv("guideline check stunts/minihop.yaml " + bad.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "error: " + bad.string() +
                        ": key_orientations[0].pitch_deg: expected a number, got \"abc\"\n");
   EXPECT_NE(r.out.find("stunts/minihop.yaml: ok"), std::string::npos);  // the others go on
-  EXPECT_EQ(RunUmv("guideline show " + bad.string()).code, 2);
-  EXPECT_EQ(RunUmv("guideline check /nonexistent/stunt.yaml").code, 2);
-  EXPECT_EQ(RunUmv("guideline check").code, 2);  // FILE is required
+  EXPECT_EQ(umv_test::RunUmv("guideline show " + bad.string()).code, 2);
+  EXPECT_EQ(umv_test::RunUmv("guideline check /nonexistent/stunt.yaml").code, 2);
+  EXPECT_EQ(umv_test::RunUmv("guideline check").code, 2);  // FILE is required
   fs::remove(bad);
 }
 

@@ -20,11 +20,14 @@
 #include "rl/nn.h"
 #include "rl/onnx_export.h"
 #include "rl/binary_io.h"
+#include "umv_cli.h"
 #include "rl/policy.h"
 #include "rl/random.h"
 
 namespace rl {
 namespace {
+
+using umv_test::RunUmv;
 
 namespace fs = std::filesystem;
 
@@ -111,18 +114,6 @@ std::string ErrorOf(const fs::path& path) {
     return e.what();
   }
   return "(no error)";
-}
-
-// Runs the umv binary (path from CTest's UMV_BINARY) and returns its exit code and stderr.
-std::pair<int, std::string> RunUmv(const std::string& args) {
-  const char* bin = std::getenv("UMV_BINARY");
-  if (bin == nullptr) return {-1, "UMV_BINARY not set: run through ctest"};
-  const fs::path err = TempPath("cli_err");
-  const std::string cmd = std::string(bin) + " " + args + " >/dev/null 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  const std::string text = ReadBytes(err);
-  fs::remove(err);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
 }
 
 class PolicyFileTest : public ::testing::Test {
@@ -394,7 +385,7 @@ TEST(OnnxExportTest, CheckerPassesAndOutputsMatchTheActor) {
   const fs::path script = TempPath("eval.py"), inputs = TempPath("inputs.txt");
   const fs::path outputs = TempPath("outputs.txt"), errors = TempPath("python_err.txt");
   SavePolicy(policy, policy_path.string());
-  const auto [code, err] =
+  const auto [code, stdout_text, err] =
       RunUmv("export --onnx " + policy_path.string() + " " + onnx_path.string());
   ASSERT_EQ(code, 0) << err;
   EXPECT_EQ(err, "");
@@ -478,7 +469,7 @@ TEST(OnnxExportTest, LibraryExportWritesAtomicallyAndNamesBadPaths) {
 TEST(OnnxExportTest, BadInputExitsWithCodeTwo) {
   ASSERT_NE(std::getenv("UMV_BINARY"), nullptr) << "UMV_BINARY not set: run through ctest";
   const fs::path out = TempPath("never.onnx");
-  auto [code, err] = RunUmv("export --onnx /nonexistent/minihop.policy " + out.string());
+  auto [code, stdout_text, err] = RunUmv("export --onnx /nonexistent/minihop.policy " + out.string());
   EXPECT_EQ(code, 2);
   EXPECT_EQ(err,
             "error: /nonexistent/minihop.policy: cannot open policy file (check the path; umv "
@@ -491,14 +482,14 @@ TEST(OnnxExportTest, BadInputExitsWithCodeTwo) {
   std::string bytes = ReadBytes(bad);
   bytes[kHeader + 50] = static_cast<char>(bytes[kHeader + 50] ^ 1);
   WriteBytes(bad, bytes);
-  std::tie(code, err) = RunUmv("export --onnx " + bad.string() + " " + out.string());
+  { const auto r = RunUmv("export --onnx " + bad.string() + " " + out.string()); code = r.code; err = r.err; }
   EXPECT_EQ(code, 2);
   EXPECT_EQ(err, "error: " + bad.string() +
                      ": corrupted: the checksum does not match; re-train or restore the file\n");
   EXPECT_FALSE(fs::exists(out));
 
   // no format chosen
-  std::tie(code, err) = RunUmv("export " + bad.string() + " " + out.string());
+  { const auto r = RunUmv("export " + bad.string() + " " + out.string()); code = r.code; err = r.err; }
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--onnx is required"), std::string::npos) << err;
   fs::remove(bad);

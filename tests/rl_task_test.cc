@@ -40,7 +40,7 @@ Quat Pitch(double deg) { return QuatFromRollPitchYawDeg(0, deg, 0); }
 TEST(StuntTrackerTest, MovingTenCentimetresTowardTheGoalGivesPointOne) {
   const StuntSpec spec = StraightStunt(2);
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   EXPECT_NEAR(t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt).line, 0.1, 1e-12);
   EXPECT_NEAR(t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt).line, 0.0, 1e-12);
   // moving away costs the same amount
@@ -51,7 +51,7 @@ TEST(StuntTrackerTest, MovingTenCentimetresTowardTheGoalGivesPointOne) {
 TEST(StuntTrackerTest, GoalAdvancesExactlyInsideTheMargin) {
   const StuntSpec spec = StraightStunt(2, 0.25);  // 0.25 and 0.75 are exact in binary
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   StuntStep s = t.Update(Vec3(0.75, 0, 0), Quat::Identity(), false, kDt);  // distance 0.25
   EXPECT_EQ(s.waypoints_reached, 0);
   EXPECT_EQ(t.goal(), 0);
@@ -70,7 +70,7 @@ TEST(StuntTrackerTest, GoalAdvancesExactlyInsideTheMargin) {
 TEST(StuntTrackerTest, TraveledDistanceTerminatesOnTheFirstStepPastDi) {
   const StuntSpec spec = StraightStunt(2);
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   // sideways, never near p_1 (d_1 = 1 m), in exact steps of 0.125 m
   for (int i = 1; i <= 8; ++i) {
     const StuntStep s = t.Update(Vec3(0, 0.125 * i, 0), Quat::Identity(), false, kDt);
@@ -98,7 +98,7 @@ TEST(StuntTrackerTest, PositionKeyOrientationRewardsExpMinusTheta) {
   const StuntSpec spec = WithPositionKey(17.0, 0.5);
   for (const double off_deg : {0.0, 10.0, 20.0}) {
     StuntTracker t(spec);
-    t.Start(Quat::Identity());
+    t.Start();
     const StuntStep s = t.Update(Vec3(0.9, 0, 0), Pitch(17.0 + off_deg), false, kDt);
     ASSERT_EQ(s.failure, StuntFailure::kNone) << off_deg;
     EXPECT_EQ(s.key_orientations_met, 1);
@@ -106,7 +106,7 @@ TEST(StuntTrackerTest, PositionKeyOrientationRewardsExpMinusTheta) {
   }
   // beyond the threshold (0.5 rad = 28.6 deg): terminate
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   const StuntStep s = t.Update(Vec3(0.9, 0, 0), Pitch(17.0 + 30.0), false, kDt);
   EXPECT_EQ(s.failure, StuntFailure::kKeyOrientation);
   EXPECT_EQ(s.failed_key, 0);
@@ -146,7 +146,7 @@ StuntSpec WithSequence() {
 TEST(StuntTrackerTest, SequenceRewardsProgressAdvancesAndTerminatesWhenThetaGrows) {
   const StuntSpec spec = WithSequence();
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   // reach waypoint 0 upright: the start key is met and the sequence begins (target 90)
   StuntStep s = t.Update(Vec3(0.9, 0, 0), Quat::Identity(), false, kDt);
   ASSERT_EQ(s.key_orientations_met, 1);
@@ -171,7 +171,7 @@ TEST(StuntTrackerTest, SequenceRewardsProgressAdvancesAndTerminatesWhenThetaGrow
 TEST(StuntTrackerTest, SequenceNotDoneByItsEndWaypointFails) {
   const StuntSpec spec = WithSequence();
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   ASSERT_EQ(t.Update(Vec3(0.9, 0, 0), Quat::Identity(), false, kDt).key_orientations_met, 1);
   const StuntStep s = t.Update(Vec3(1.9, 0, 0), Pitch(5), false, kDt);
   EXPECT_EQ(s.failure, StuntFailure::kSequenceIncomplete);
@@ -190,7 +190,7 @@ TEST(StuntTrackerTest, MetricsOfAHop) {
   spec.dense = PolylineCurve(path);
   spec.waypoints = ResampleByArcLength(spec.dense, 8);
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   StuntStep s;
   for (std::size_t i = 1; i < path.size() && t.active(); ++i)
     s = t.Update(path[i], Pitch(10), path[i].z() > 0, kDt);
@@ -395,7 +395,7 @@ TEST(ThreadPoolTest, AnExceptionInAChunkReachesTheCallerAfterAllChunks) {
 TEST(StuntTrackerTest, AFlightStillGoingAtTheEndIsMeasured) {
   const StuntSpec spec = StraightStunt(3, 0.3);
   StuntTracker t(spec);
-  t.Start(Quat::Identity());
+  t.Start();
   (void)t.Update(Vec3(0.1, 0, 0), Quat::Identity(), false, kDt);
   (void)t.Update(Vec3(0.2, 0, 0.05), Quat::Identity(), true, kDt);
   (void)t.Update(Vec3(0.4, 0, 0.10), Quat::Identity(), true, kDt);

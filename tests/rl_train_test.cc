@@ -9,9 +9,12 @@
 #include <sys/wait.h>
 
 #include "rl/runner.h"
+#include "umv_cli.h"
 
 namespace rl {
 namespace {
+
+using umv_test::RunUmv;
 
 namespace fs = std::filesystem;
 
@@ -171,21 +174,13 @@ TEST(TrainTest, NonFiniteWeightsStopTrainingWithoutAPoisonedCheckpoint) {
   EXPECT_EQ(r.iteration(), 1);
 }
 
-// Runs the umv binary (CTest sets UMV_BINARY) and returns its exit status.
-int RunUmv(const std::string& args) {
-  const char* bin = std::getenv("UMV_BINARY");
-  if (bin == nullptr) return -1;
-  const int status = std::system((std::string(bin) + " " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(TrainCliTest, SigtermCheckpointsAndResumeContinues) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   const fs::path dir = FreshDir("cli");
   // a long run stopped by SIGTERM after 3 s: a clean exit with a checkpoint
   const int code = RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string() +
                           " --envs 16 --iterations 100000 --seed 5 & pid=$!; sleep 3; "
-                          "kill -TERM $pid; wait $pid");
+                          "kill -TERM $pid; wait $pid").code;
   EXPECT_EQ(code, 0);
   ASSERT_TRUE(fs::exists(dir / "checkpoint.bin"));
   ASSERT_TRUE(fs::exists(dir / "policy.bin"));
@@ -195,14 +190,15 @@ TEST(TrainCliTest, SigtermCheckpointsAndResumeContinues) {
   ASSERT_GT(lines, 0);
   // resume to two more iterations; a new run into the same folder is refused
   EXPECT_EQ(RunUmv("train --resume " + dir.string() + " --iterations " +
-                   std::to_string(lines + 2)),
+                   std::to_string(lines + 2))
+                .code,
             0);
   std::ifstream log2(dir / "log.jsonl");
   int lines2 = 0;
   for (std::string line; std::getline(log2, line);) ++lines2;
   EXPECT_EQ(lines2, lines + 2);
-  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string()), 2);
-  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml"), 2);  // --out missing
+  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string()).code, 2);
+  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml").code, 2);  // --out missing
 }
 
 }  // namespace

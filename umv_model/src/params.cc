@@ -128,6 +128,10 @@ UmvParams LoadParams(const std::string& path) {
                      path);
 }
 
+UmvParams LoadParamsOrDefaults(const std::string& path) {
+  return path.empty() ? UmvParams{} : LoadParams(path);
+}
+
 std::string FormatParams(const UmvParams& params) {
   UmvParams p = params;
   return common::FormatFields(

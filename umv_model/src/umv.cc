@@ -152,10 +152,14 @@ void UmvSim::Build() {
   Reset();
 }
 
-engine::WorldState UmvSim::PoseState(const InitialState& init) const {
+std::pair<double, double> UmvSim::BoingAngles(const InitialState& init) const {
   const auto& a = params_.actuators;
-  const double q_upper = std::isnan(init.upper_body) ? a.upper_body.nominal : init.upper_body;
-  const double q_lower = std::isnan(init.lower_body) ? a.lower_body.nominal : init.lower_body;
+  return {std::isnan(init.upper_body) ? a.upper_body.nominal : init.upper_body,
+          std::isnan(init.lower_body) ? a.lower_body.nominal : init.lower_body};
+}
+
+engine::WorldState UmvSim::PoseState(const InitialState& init) const {
+  const auto [q_upper, q_lower] = BoingAngles(init);
   const double wheel_rate = init.speed / params_.geometry.wheel_radius;
 
   // forward kinematics in the model frame, then place the whole bike
@@ -196,9 +200,7 @@ engine::WorldState UmvSim::PoseState(const InitialState& init) const {
 
 void UmvSim::Reset(const InitialState& init) {
   world_->Restore(PoseState(init));
-  const auto& a = params_.actuators;
-  const double q_upper = std::isnan(init.upper_body) ? a.upper_body.nominal : init.upper_body;
-  const double q_lower = std::isnan(init.lower_body) ? a.lower_body.nominal : init.lower_body;
+  const auto [q_upper, q_lower] = BoingAngles(init);
   state_applied_ = {q_upper, q_lower, init.fork, init.speed / params_.geometry.wheel_radius};
   pending_ = state_applied_;
 }

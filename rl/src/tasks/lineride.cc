@@ -99,7 +99,7 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   stats_ = EpisodeStats{};
   stats_.term_sums.assign(kNumRewardTerms, 0.0);
   events_.clear();
-  ComputeObservation();
+  ComputeObservation(robot_->base());
 }
 
 void LineRideEnv::SetCommand(const DrivingCommand& command) { command_ = command; }
@@ -116,7 +116,7 @@ void LineRideEnv::StartStunt() {
   trigger_yaw_ = HeadingYaw(b.orientation);
   trigger_time_ = time_;
   mode_ = Mode::kStunt;
-  tracker_.Start(StuntOrientation());
+  tracker_.Start();
   ++stats_.stunts_triggered;
   if (options_.record_events) {
     StuntEvent e;
@@ -148,14 +148,17 @@ void LineRideEnv::EndStunt(bool success, StuntFailure failure, int waypoint, int
   next_switch_ = time_ + Sample(rng_, config_.episode.switch_s);
 }
 
-Vec3 LineRideEnv::StuntPosition() const {
+Vec3 LineRideEnv::StuntPositionOf(const BaseState& b) const {
   const Eigen::AngleAxisd unyaw(-trigger_yaw_, Vec3::UnitZ());
-  return unyaw * (robot_->base().position - trigger_position_);
+  return unyaw * (b.position - trigger_position_);
 }
 
-Quat LineRideEnv::StuntOrientation() const {
-  return Quat(Eigen::AngleAxisd(-trigger_yaw_, Vec3::UnitZ())) * robot_->base().orientation;
+Quat LineRideEnv::StuntOrientationOf(const BaseState& b) const {
+  return Quat(Eigen::AngleAxisd(-trigger_yaw_, Vec3::UnitZ())) * b.orientation;
 }
+
+Vec3 LineRideEnv::StuntPosition() const { return StuntPositionOf(robot_->base()); }
+Quat LineRideEnv::StuntOrientation() const { return StuntOrientationOf(robot_->base()); }
 
 EnvStep LineRideEnv::Step(std::span<const float> action) {
   const auto& w = config_.rewards;
@@ -180,6 +183,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
   time_ += dt_;
   ++steps_;
 
+  BaseState b;  // after the pushes: what rewards and the observation see
   if (!healthy) {
     // a blow-up ends the episode; the robot is reset by the next Reset
     if (mode_ == Mode::kStunt) EndStunt(false, StuntFailure::kBlowUp, -1, -1, 0.0);
@@ -191,7 +195,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
                         rng_.Uniform(-dr.kick_speed, dr.kick_speed), 0.0));
       next_kick_ = time_ + Sample(rng_, dr.kick_interval);
     }
-    const BaseState b = robot_->base();
+    b = robot_->base();
     const double yaw = HeadingYaw(b.orientation);
     const double speed = b.linear_velocity.dot(Vec3(std::cos(yaw), std::sin(yaw), 0.0));
     const double yaw_rate = b.angular_velocity.z();
@@ -236,7 +240,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     } else {
       // stunt mode: the guideline, key orientations and their terminations
       const StuntStep s =
-          tracker_.Update(StuntPosition(), StuntOrientation(), robot_->Airborne(), dt_);
+          tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
       terms_[kLineTerm] = w.line * s.line;
       terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
       terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
@@ -292,14 +296,13 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
   stats_.length = steps_;
   stats_.time_out = out.time_out;
   last_action_ = a;
-  if (healthy) ComputeObservation();
+  if (healthy) ComputeObservation(b);
   return out;
 }
 
-void LineRideEnv::ComputeObservation() {
+void LineRideEnv::ComputeObservation(const BaseState& b) {
   const auto& dr = config_.randomization;
   const bool noise = options_.randomize && dr.observation_noise;
-  const BaseState b = robot_->base();
   const Eigen::Matrix3d R = b.orientation.toRotationMatrix();
   std::array<double, 3> q{};
   std::array<double, 4> qd{};
@@ -328,7 +331,7 @@ void LineRideEnv::ComputeObservation() {
   put(Obs::kYawRateCmd, stunt ? 0.0 : command_.yaw_rate);
   put(Obs::kPostureCmd, stunt ? 0.0 : command_.posture[0]);
   put(Obs::kPostureCmd + 1, stunt ? 0.0 : command_.posture[1]);
-  const Vec3 x = stunt ? StuntPosition() : Vec3::Zero();
+  const Vec3 x = stunt ? StuntPositionOf(b) : Vec3::Zero();
   for (int i = 0; i < 3; ++i) put(Obs::kStuntPos + i, x[i]);
 
   // privileged state for the critic

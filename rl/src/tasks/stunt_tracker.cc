@@ -41,7 +41,7 @@ StuntTracker::StuntTracker(const StuntSpec& spec) : spec_(spec) {
     throw std::invalid_argument("StuntTracker: stunt '" + spec.name + "' has no waypoints");
 }
 
-void StuntTracker::Start(const Quat& orientation) {
+void StuntTracker::Start() {
   active_ = true;
   goal_ = 0;
   x_prev_ = Vec3::Zero();
@@ -55,7 +55,6 @@ void StuntTracker::Start(const Quat& orientation) {
   nearest_ = 0;
   was_airborne_ = false;
   z_prev_ = 0.0;
-  (void)orientation;  // a sequence always follows a position-based key (the parser checks)
 }
 
 bool StuntTracker::in_sequence() const {

@@ -107,6 +107,8 @@ common::Fields ParamFields(UmvParams& p);
 /// Reads a parameter file. Keys not in the file keep their defaults. Throws ParamError
 /// naming the file and key for unknown keys, wrong types and out-of-range values.
 UmvParams LoadParams(const std::string& path);
+/// LoadParams(path), or the compiled-in defaults when `path` is empty.
+UmvParams LoadParamsOrDefaults(const std::string& path);
 /// Parses YAML text; `origin` names it in errors.
 UmvParams ParseParams(const std::string& yaml_text, const std::string& origin);
 /// Writes every parameter with its unit as a comment; atomic (temp file, then rename).

@@ -137,6 +137,8 @@ class UmvSim {
  private:
   void Build();
   engine::WorldState PoseState(const InitialState& init) const;
+  /// upper-body and lower-body angles of `init`, the nominal ones where it gives NaN
+  std::pair<double, double> BoingAngles(const InitialState& init) const;
   void ApplyActuators();
 
   UmvParams params_;

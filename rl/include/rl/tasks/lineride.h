@@ -143,7 +143,9 @@ class LineRideEnv final : public Env {
   void SampleCommands(bool all);
   void StartStunt();
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
-  void ComputeObservation();
+  void ComputeObservation(const BaseState& b);
+  Vec3 StuntPositionOf(const BaseState& b) const;
+  Quat StuntOrientationOf(const BaseState& b) const;
 
   std::unique_ptr<Robot> robot_;
   std::shared_ptr<const StuntSpec> stunt_;

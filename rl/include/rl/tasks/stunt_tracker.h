@@ -63,9 +63,9 @@ class StuntTracker {
  public:
   explicit StuntTracker(const StuntSpec& spec);
 
-  /// Starts a stunt at the trigger point with the base's trigger-frame orientation (a
-  /// stunt file's key orientations always begin with a position-based one).
-  void Start(const Quat& orientation);
+  /// Starts a stunt at the trigger point. (A stunt file's key orientations begin with a
+  /// position-based one, so no orientation is tracked before the first waypoint.)
+  void Start();
   /// One policy step later: base position x (x_stunt) and orientation in the trigger frame,
   /// whether the robot is airborne, and the policy step dt [s].
   StuntStep Update(const Vec3& x, const Quat& orientation, bool airborne, double dt);
