@@ -15,7 +15,22 @@ struct EvalOptions {
   std::string policy, stunt, json, params;
   rl::EvalConfig config;
   bool no_randomization = false;
+  bool driving = false;
 };
+
+void PrintDriving(const EvalOptions& o, const rl::DrivingEvalResult& r) {
+  fmt::print("{}: driving test, {} episodes of {:.0f} s, falls {}\n", o.policy, r.episodes,
+             r.seconds, r.falls);
+  fmt::print("  tracking error (mean |measured - command| after {:.0f} s of each leg): speed "
+             "{:.3f} m/s, yaw rate {:.3f} rad/s, boing {:.3f} rad\n",
+             rl::kDrivingSettleS, r.mean_speed_error, r.mean_yaw_rate_error,
+             r.mean_posture_error);
+  fmt::print("  {:<24} {:>7} {:>7} {:>9} {:>10} {:>9}\n", "leg", "v_cmd", "w_cmd", "v_err",
+             "w_err", "rho_err");
+  for (const rl::DrivingLegResult& l : r.legs)
+    fmt::print("  {:<24} {:>7.2f} {:>7.2f} {:>9.3f} {:>10.3f} {:>9.3f}\n", l.leg.name,
+               l.leg.speed, l.leg.yaw_rate, l.speed_error, l.yaw_rate_error, l.posture_error);
+}
 
 void RunEval(const EvalOptions& o) {
   const rl::Policy policy = rl::LoadPolicy(o.policy);
@@ -30,6 +45,16 @@ void RunEval(const EvalOptions& o) {
   const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
   rl::EvalConfig config = o.config;
   config.randomize = !o.no_randomization;
+  if (o.driving) {
+    const rl::DrivingEvalResult d =
+        rl::EvaluateDriving(policy, stunt, task, params, config, rl::DefaultDrivingSequence());
+    PrintDriving(o, d);
+    if (!o.json.empty()) {
+      common::WriteFileAtomic(o.json, d.ToJson(o.policy));
+      fmt::print("written {}\n", o.json);
+    }
+    return;
+  }
   const rl::EvalResult r = rl::Evaluate(policy, stunt, task, params, config);
 
   fmt::print("{} on {}: {} episodes, {} stunts triggered\n", o.policy, stunt.name, r.episodes,
@@ -82,6 +107,9 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--no-randomization", o->no_randomization, "evaluate without domain randomization");
+  cmd->add_flag("--driving", o->driving,
+                "run the 50 s driving test instead (cruise, accelerate, turns, track-stand, "
+                "backward, boing posture; the stunt is never triggered)");
   cmd->add_option("--json", o->json, "write the results as JSON to this file");
   cmd->callback([o] { RunEval(*o); });
 }

@@ -105,10 +105,12 @@ void RunTrain(const TrainOptions& o) {
       const double remaining = static_cast<double>(r.iterations - it.iteration) *
                                config.ppo.steps_per_env * r.num_envs / rate;
       fmt::print("{}it {}/{} | {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | stunt "
-                 "{:.0f}% ({}/{}) | lr {:.1e}{}",
+                 "{:.0f}% ({}/{}){} | lr {:.1e}{}",
                  tty ? "\r" : "", it.iteration, r.iterations, it.steps_per_s / 1e3,
                  Duration(remaining), it.mean_return, it.mean_length,
                  100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
+                 it.curriculum_height < 1.0 ? fmt::format(" | height x{:.2f}", it.curriculum_height)
+                                            : std::string(),
                  it.ppo.learning_rate, tty ? "   " : "\n");
       std::fflush(stdout);
     });

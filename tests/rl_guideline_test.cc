@@ -204,6 +204,36 @@ double MaxZ(const StuntSpec& s) {
   return z;
 }
 
+TEST(ScaleHeightTest, HeightsScaleWaypointsKeepTheirPlaceAndArcLengthsFollow) {
+  const StuntSpec hop = LoadStunt("stunts/minihop.yaml");
+  // scale 1 changes nothing
+  const StuntSpec same = ScaleStuntHeight(hop, 1.0);
+  for (std::size_t i = 0; i < hop.waypoints.size(); ++i) {
+    EXPECT_NEAR((same.waypoints[i].p - hop.waypoints[i].p).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(same.waypoints[i].d, hop.waypoints[i].d, 1e-12);
+  }
+  // half height: z halves exactly (same place between the same samples), x and y stay,
+  // d_i is the arc length of the flatter curve: shorter, still increasing, last = its length
+  const StuntSpec half = ScaleStuntHeight(hop, 0.5);
+  ASSERT_EQ(half.waypoints.size(), hop.waypoints.size());
+  for (std::size_t i = 0; i < hop.waypoints.size(); ++i) {
+    EXPECT_NEAR(half.waypoints[i].p.z(), 0.5 * hop.waypoints[i].p.z(), 1e-12) << i;
+    EXPECT_NEAR(half.waypoints[i].p.x(), hop.waypoints[i].p.x(), 1e-12) << i;
+    EXPECT_LT(half.waypoints[i].d, hop.waypoints[i].d) << i;
+    if (i > 0) EXPECT_GT(half.waypoints[i].d, half.waypoints[i - 1].d) << i;
+  }
+  EXPECT_NEAR(half.waypoints.back().d, half.dense.length(), 1e-12);
+  EXPECT_NEAR(MaxZ(half), 0.5 * MaxZ(hop), 1e-12);
+  EXPECT_EQ(half.key_orientations.size(), hop.key_orientations.size());
+  EXPECT_EQ(half.key_orientations[0].waypoint, hop.key_orientations[0].waypoint);
+  // a flat stunt is unchanged
+  const StuntSpec turn = LoadStunt("stunts/threepointturn.yaml");
+  const StuntSpec flat = ScaleStuntHeight(turn, 0.3);
+  for (std::size_t i = 0; i < turn.waypoints.size(); ++i)
+    EXPECT_NEAR(flat.waypoints[i].d, turn.waypoints[i].d, 1e-12);
+  EXPECT_THROW(ScaleStuntHeight(hop, 0.0), std::invalid_argument);
+}
+
 TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
   for (const auto& path : kShipped) {
     const StuntSpec s = LoadStunt(path);

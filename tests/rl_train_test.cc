@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include "rl/runner.h"
+#include "rl/tasks/lineride.h"
 #include "umv_cli.h"
 
 namespace rl {
@@ -30,6 +31,11 @@ TrainConfig SmallConfig(int seed, int iterations) {
   c.ppo.critic_hidden = {32, 32};
   // stunts early, so stunt mode is in the rollouts too
   c.task.episode.switch_s = {0.2, 0.4};
+  // a curriculum that moves, so checkpoints must carry it
+  c.task.curriculum.height_start = 0.5;
+  c.task.curriculum.height_step = 0.1;
+  c.task.curriculum.promote_at = 0.0;
+  c.task.curriculum.window = 2;
   return c;
 }
 
@@ -45,6 +51,12 @@ std::vector<float> Weights(OnPolicyRunner& r) {
   w.insert(w.end(), m.critic.params().begin(), m.critic.params().end());
   w.insert(w.end(), m.log_std.data(), m.log_std.data() + m.log_std.size());
   return w;
+}
+
+double MaxHeight(const StuntSpec& s) {
+  double z = 0.0;
+  for (const Waypoint& w : s.waypoints) z = std::max(z, w.p.z());
+  return z;
 }
 
 TEST(TrainTest, SameSeedSameWeightsOtherSeedDiffers) {
@@ -94,6 +106,8 @@ TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
   EXPECT_EQ(second.env_steps(), full.env_steps());
   EXPECT_TRUE(Weights(second) == Weights(full));
   EXPECT_EQ(second.ppo().learning_rate(), full.ppo().learning_rate());
+  EXPECT_GT(full.curriculum_height(), 0.5);  // the curriculum moved during the run
+  EXPECT_EQ(second.curriculum_height(), full.curriculum_height());
   EXPECT_TRUE(std::vector<float>(second.envs().obs().begin(), second.envs().obs().end()) ==
               std::vector<float>(full.envs().obs().begin(), full.envs().obs().end()));
   // the logs agree too, line for line except the timings
@@ -105,6 +119,48 @@ TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
   };
   EXPECT_EQ(iterations_logged(dir), kTotal);
   EXPECT_EQ(iterations_logged(full_dir), kTotal);
+}
+
+TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
+  TrainConfig c = SmallConfig(5, 6);
+  c.task.curriculum.height_start = 0.4;
+  c.task.curriculum.height_step = 0.25;
+  c.task.curriculum.promote_at = 0.0;  // every full window promotes
+  c.task.curriculum.window = 1;
+  // expected: +0.25 after each iteration that ended an episode with a triggered stunt
+  const fs::path dir = FreshDir("curriculum");
+  OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+  EXPECT_DOUBLE_EQ(r.curriculum_height(), 0.4);
+  double expected = 0.4;
+  int promotions = 0;
+  r.Learn(nullptr, [&](const IterationLog& it) {
+    if (it.stunts_triggered > 0 && expected < 1.0) {
+      expected = std::min(1.0, expected + 0.25);
+      ++promotions;
+    }
+    EXPECT_DOUBLE_EQ(it.curriculum_height, expected) << it.iteration;
+  });
+  EXPECT_GE(promotions, 1);  // the test must see the curriculum move
+  EXPECT_DOUBLE_EQ(r.curriculum_height(), expected);
+  // the environments track a level of the curriculum, a promoted one from their next trigger
+  double highest = 0.0;
+  for (int i = 0; i < r.envs().num_envs(); ++i) {
+    const auto& env = dynamic_cast<const LineRideEnv&>(r.envs().env(i));
+    const double ratio = MaxHeight(env.active_stunt()) / MaxHeight(env.stunt());
+    bool a_level = false;
+    for (double level : {0.4, 0.65, 0.9, 1.0}) a_level = a_level || std::abs(ratio - level) < 1e-9;
+    EXPECT_TRUE(a_level) << ratio;
+    highest = std::max(highest, ratio);
+  }
+  EXPECT_GT(highest, 0.4 + 1e-9);
+
+  // a window that misses promote_at does not promote, and starts afresh
+  c.task.curriculum.promote_at = 1.0;
+  c.runner.iterations = 3;
+  OnPolicyRunner strict(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("curriculum_strict").string());
+  strict.Learn(nullptr, [&](const IterationLog& it) {
+    if (it.stunts_triggered > it.stunts_succeeded) EXPECT_DOUBLE_EQ(it.curriculum_height, 0.4);
+  });
 }
 
 TEST(TrainTest, BadCheckpointsAreNamed) {

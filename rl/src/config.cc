@@ -86,6 +86,13 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({a + "scale_lower_body", &c.actions.scale[1], 0.0, 10.0, "rad", "lower-body target = nominal + scale * a"});
   f.push_back({a + "scale_fork", &c.actions.scale[2], 0.0, 10.0, "rad", "fork target = scale * a"});
   f.push_back({a + "scale_rear_wheel", &c.actions.scale[3], 0.0, 1000.0, "rad/s", "rear wheel rate target = scale * a"});
+
+  const std::string h = prefix + "curriculum.";
+  auto& cu = c.curriculum;
+  f.push_back({h + "height_start", &cu.height_start, 0.05, 1.0, "-", "guideline height scale at the start, 1 = no curriculum"});
+  f.push_back({h + "height_step", &cu.height_step, 0.01, 1.0, "-", "height scale added at each promotion"});
+  f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
+  f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});
   return f;
 }
 

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "rl/random.h"
@@ -67,7 +68,130 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   return out;
 }
 
+// the sums of one episode of the driving test, per leg
+struct DrivingOutcome {
+  bool fell = false;
+  std::vector<std::array<double, 4>> legs;  // speed, yaw-rate, posture error sums; steps
+};
+
+DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
+                                 const TaskConfig& task, const umv::UmvParams& params,
+                                 const EvalConfig& config, const std::vector<DrivingLeg>& sequence,
+                                 std::uint64_t seed) {
+  LineRideOptions options;
+  options.auto_trigger = false;
+  options.auto_commands = false;
+  options.time_limit = false;
+  options.randomize = config.randomize;
+  LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
+  env.Reset(seed);
+  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  MatF x(Obs::kSize, 1), action;
+  DrivingOutcome out;
+  out.legs.assign(sequence.size(), {0.0, 0.0, 0.0, 0.0});
+  const double dt = env.robot().policy_dt();
+  for (std::size_t l = 0; l < sequence.size() && !out.fell; ++l) {
+    const DrivingLeg& leg = sequence[l];
+    env.SetCommand(DrivingCommand{leg.speed, leg.yaw_rate, leg.posture});
+    const int steps = static_cast<int>(std::lround(leg.seconds / dt));
+    for (int i = 0; i < steps; ++i) {
+      env.Observe(obs, priv);
+      x = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1);
+      policy.Act(x, action);
+      if (env.Step(std::span<const float>(action.data(), 4)).terminated) {
+        out.fell = true;
+        break;
+      }
+      if ((i + 1) * dt <= kDrivingSettleS) continue;
+      const DrivingTracking& t = env.last_tracking();
+      auto& sums = out.legs[l];
+      sums[0] += std::abs(t.speed_error);
+      sums[1] += std::abs(t.yaw_rate_error);
+      sums[2] += 0.5 * (std::abs(t.posture_error[0]) + std::abs(t.posture_error[1]));
+      sums[3] += 1.0;
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<DrivingLeg> DefaultDrivingSequence() {
+  return {
+      {"cruise", 5.0, 1.0, 0.0, {0.5, 0.5}},
+      {"accelerate", 5.0, 2.0, 0.0, {0.5, 0.5}},
+      {"turn left", 5.0, 1.5, 1.0, {0.5, 0.5}},
+      {"turn right", 5.0, 1.5, -1.0, {0.5, 0.5}},
+      {"track-stand", 5.0, 0.0, 0.0, {0.5, 0.5}},
+      {"backward", 5.0, -0.8, 0.0, {0.5, 0.5}},
+      {"backward turning", 5.0, -0.5, 0.5, {0.5, 0.5}},
+      {"slow, boing low", 5.0, 0.5, 0.0, {0.06, 0.06}},
+      {"fast sharp turn", 5.0, 2.0, -1.5, {1.0, 1.0}},
+      {"track-stand, boing high", 5.0, 0.0, 0.0, {1.0, 1.0}},
+  };
+}
+
+DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
+                                  const TaskConfig& task, const umv::UmvParams& params,
+                                  const EvalConfig& config,
+                                  const std::vector<DrivingLeg>& sequence) {
+  const auto spec = std::make_shared<const StuntSpec>(stunt);
+  std::vector<DrivingOutcome> outcomes(static_cast<std::size_t>(config.episodes));
+  ThreadPool pool(config.threads);
+  pool.ParallelFor(config.episodes, [&](int begin, int end) {
+    for (int e = begin; e < end; ++e)
+      outcomes[static_cast<std::size_t>(e)] = RunDrivingEpisode(
+          policy, spec, task, params, config, sequence,
+          DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
+  });
+  DrivingEvalResult r;
+  r.episodes = config.episodes;
+  std::array<double, 4> total{};
+  for (std::size_t l = 0; l < sequence.size(); ++l) {
+    std::array<double, 4> sums{};
+    for (const DrivingOutcome& o : outcomes)
+      for (int k = 0; k < 4; ++k) sums[k] += o.legs[l][k];
+    for (int k = 0; k < 4; ++k) total[k] += sums[k];
+    DrivingLegResult leg;
+    leg.leg = sequence[l];
+    if (sums[3] > 0) {
+      leg.speed_error = sums[0] / sums[3];
+      leg.yaw_rate_error = sums[1] / sums[3];
+      leg.posture_error = sums[2] / sums[3];
+    }
+    r.legs.push_back(leg);
+    r.seconds += sequence[l].seconds;
+  }
+  for (const DrivingOutcome& o : outcomes) r.falls += o.fell ? 1 : 0;
+  if (total[3] > 0) {
+    r.mean_speed_error = total[0] / total[3];
+    r.mean_yaw_rate_error = total[1] / total[3];
+    r.mean_posture_error = total[2] / total[3];
+  }
+  return r;
+}
+
+std::string DrivingEvalResult::ToJson(const std::string& policy) const {
+  nlohmann::json j;
+  j["policy"] = policy;
+  j["episodes"] = episodes;
+  j["falls"] = falls;
+  j["seconds"] = seconds;
+  j["settle_s"] = kDrivingSettleS;
+  j["mean_speed_error"] = mean_speed_error;
+  j["mean_yaw_rate_error"] = mean_yaw_rate_error;
+  j["mean_posture_error"] = mean_posture_error;
+  for (const DrivingLegResult& l : legs)
+    j["legs"].push_back({{"name", l.leg.name},
+                         {"seconds", l.leg.seconds},
+                         {"speed_cmd", l.leg.speed},
+                         {"yaw_rate_cmd", l.leg.yaw_rate},
+                         {"posture_cmd", l.leg.posture},
+                         {"speed_error", l.speed_error},
+                         {"yaw_rate_error", l.yaw_rate_error},
+                         {"posture_error", l.posture_error}});
+  return j.dump(2) + "\n";
+}
 
 EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
                     const umv::UmvParams& params, const EvalConfig& config) {

@@ -634,6 +634,26 @@ StuntSpec ParseStunt(const std::string& yaml_text, const std::string& origin,
   return StuntReader(origin, base_dir).Parse(yaml_text);
 }
 
+StuntSpec ScaleStuntHeight(const StuntSpec& stunt, double scale) {
+  if (!(scale > 0.0)) throw std::invalid_argument("ScaleStuntHeight: scale must be > 0");
+  StuntSpec out = stunt;
+  const DenseCurve& c = stunt.dense;
+  if (c.points.size() < 2 || c.points.size() != c.arc.size())
+    throw std::invalid_argument("ScaleStuntHeight: stunt '" + stunt.name + "' has no dense curve");
+  for (Vec3& p : out.dense.points) p.z() *= scale;
+  out.dense.arc = PolylineCurve(out.dense.points).arc;
+  std::size_t j = 1;  // arc[j - 1] <= d <= arc[j] on the original curve
+  for (Waypoint& w : out.waypoints) {
+    while (j + 1 < c.arc.size() && c.arc[j] < w.d) ++j;
+    const double seg = c.arc[j] - c.arc[j - 1];
+    const double f = seg > 0.0 ? std::clamp((w.d - c.arc[j - 1]) / seg, 0.0, 1.0) : 1.0;
+    const DenseCurve& n = out.dense;
+    w.p = n.points[j - 1] + f * (n.points[j] - n.points[j - 1]);
+    w.d = n.arc[j - 1] + f * (n.arc[j] - n.arc[j - 1]);
+  }
+  return out;
+}
+
 std::string DescribeStunt(const StuntSpec& stunt) {
   std::string out = stunt.name + (stunt.description.empty() ? "" : ": " + stunt.description) + "\n";
   if (!stunt.source.empty()) out += "source: " + stunt.source + "\n";

@@ -76,6 +76,10 @@ void VecEnv::Step(std::span<const float> actions) {
     if (dones_[k]) finished_.push_back(done_stats_[k]);
 }
 
+void VecEnv::SetDifficulty(double level) {
+  for (const auto& e : envs_) e->SetDifficulty(level);
+}
+
 void VecEnv::SaveState(BinaryWriter& out) const {
   out.Put<std::uint64_t>(envs_.size());
   out.PutVector(episodes_);

@@ -84,12 +84,22 @@ struct ActionConfig {
   std::array<double, 4> scale{1.0, 0.5, 0.5, 10.0};  ///< upper, lower, fork [rad], rear [rad/s]
 };
 
+/// A height curriculum for hops: the guideline's heights start scaled down and grow by
+/// `step` each time the stunts of the last `window` triggers succeeded often enough.
+struct CurriculumConfig {
+  double height_start = 1.0;  ///< height scale at the start; 1 = no curriculum [-]
+  double height_step = 0.1;   ///< added at each promotion [-]
+  double promote_at = 0.8;    ///< success rate over a window that promotes [-]
+  int window = 200;           ///< triggered stunts per window [-]
+};
+
 struct TaskConfig {
   EpisodeConfig episode;
   CommandConfig commands;
   RewardConfig rewards;
   RandomizationConfig randomization;
   ActionConfig actions;
+  CurriculumConfig curriculum;
 };
 
 /// Every field of `c`, in file order, bound to its member, keys under `prefix` (the

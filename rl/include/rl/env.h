@@ -51,6 +51,10 @@ class Env {
   /// Stats of the episode so far (complete after a done step, before Reset).
   virtual const EpisodeStats& episode() const = 0;
 
+  /// A curriculum's difficulty in (0, 1] (1 = the task as specified); tasks without a
+  /// curriculum ignore it.
+  virtual void SetDifficulty(double /*level*/) {}
+
   /// The whole environment state, for checkpoints (LoadState reproduces the future).
   virtual void SaveState(BinaryWriter& out) const = 0;
   virtual void LoadState(BinaryReader& in) = 0;

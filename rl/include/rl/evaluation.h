@@ -55,4 +55,44 @@ struct EvalResult {
 EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
                     const umv::UmvParams& params, const EvalConfig& config);
 
+/// One leg of the driving sequence: hold a command for a while.
+struct DrivingLeg {
+  std::string name;        ///< e.g. "track-stand"
+  double seconds = 5.0;    ///< [s]
+  double speed = 0.0;      ///< [m/s]
+  double yaw_rate = 0.0;   ///< [rad/s]
+  std::array<double, 2> posture{0.5, 0.5};  ///< [rad]
+};
+
+/// The built-in 50 s driving test: cruise, accelerate, turn both ways, track-stand (v = 0),
+/// drive backward (straight and turning), change the boing posture.
+std::vector<DrivingLeg> DefaultDrivingSequence();
+
+/// Command tracking over one leg, averaged over episodes; errors are means of |x - x_cmd|
+/// over the leg's settled part (after kDrivingSettleS).
+struct DrivingLegResult {
+  DrivingLeg leg;
+  double speed_error = 0.0;     ///< [m/s]
+  double yaw_rate_error = 0.0;  ///< [rad/s]
+  double posture_error = 0.0;   ///< mean over both boing joints [rad]
+};
+inline constexpr double kDrivingSettleS = 1.0;  ///< transient left out after a command change [s]
+
+struct DrivingEvalResult {
+  int episodes = 0;
+  int falls = 0;                ///< episodes that ended in a fall (or a blow-up)
+  double seconds = 0.0;         ///< length of the sequence [s]
+  double mean_speed_error = 0.0, mean_yaw_rate_error = 0.0, mean_posture_error = 0.0;
+  std::vector<DrivingLegResult> legs;
+  std::string ToJson(const std::string& policy) const;
+};
+
+/// Drives `config.episodes` episodes through `sequence` in driving mode (the stunt is never
+/// triggered; `stunt` only builds the task), with domain randomization as configured.
+/// Thread-count independent like Evaluate.
+DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
+                                  const TaskConfig& task, const umv::UmvParams& params,
+                                  const EvalConfig& config,
+                                  const std::vector<DrivingLeg>& sequence);
+
 }  // namespace rl

@@ -105,6 +105,11 @@ StuntSpec LoadStunt(const std::string& path);
 /// Parses stunt YAML text; `origin` names it in errors, `base_dir` resolves relative paths.
 StuntSpec ParseStunt(const std::string& yaml_text, const std::string& origin,
                      const std::string& base_dir);
+/// The stunt with its guideline's heights (z) times `scale` (> 0), for a height
+/// curriculum: every waypoint keeps its place along the curve (its fraction of the dense
+/// curve between the same two samples), its d_i is the scaled curve's arc length there, and
+/// the key orientations stay on their waypoints.
+StuntSpec ScaleStuntHeight(const StuntSpec& stunt, double scale);
 /// Human-readable listing: waypoints with arc lengths, margin, key orientations in degrees.
 std::string DescribeStunt(const StuntSpec& stunt);
 

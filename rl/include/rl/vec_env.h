@@ -50,6 +50,8 @@ class VecEnv {
   int threads() const { return pool_.size(); }
 
   /// All environments, episode counters and current observations, for checkpoints.
+  /// Env::SetDifficulty on every environment.
+  void SetDifficulty(double level);
   void SaveState(BinaryWriter& out) const;
   /// Restores SaveState's data; throws TruncatedError or std::invalid_argument when it
   /// does not fit (another number of environments).

@@ -39,6 +39,7 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
                          const TaskConfig& config, const LineRideOptions& options)
     : robot_(std::move(robot)),
       stunt_(std::move(stunt)),
+      active_stunt_(stunt_),
       config_(config),
       options_(options),
       dt_(robot_->policy_dt()),
@@ -110,7 +111,22 @@ bool LineRideEnv::TriggerStunt() {
   return true;
 }
 
+void LineRideEnv::SetDifficulty(double level) {
+  if (!(level > 0.0 && level <= 1.0))
+    throw std::invalid_argument("LineRideEnv::SetDifficulty: level must be in (0, 1]");
+  pending_height_scale_ = level;
+}
+
+// the stunt at a height scale, for the tracker (which must not be running)
+void LineRideEnv::ApplyHeightScale(double scale) {
+  height_scale_ = scale;
+  active_stunt_ = scale == 1.0 ? stunt_
+                               : std::make_shared<const StuntSpec>(ScaleStuntHeight(*stunt_, scale));
+  tracker_.SetSpec(*active_stunt_);
+}
+
 void LineRideEnv::StartStunt() {
+  if (pending_height_scale_ != height_scale_) ApplyHeightScale(pending_height_scale_);
   const BaseState b = robot_->base();
   trigger_position_ = b.position;
   trigger_yaw_ = HeadingYaw(b.orientation);
@@ -165,6 +181,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
   const auto& dr = config_.randomization;
   EnvStep out;
   terms_.fill(0.0);
+  tracking_ = DrivingTracking{};
 
   // policy action -> robot targets
   if (action.size() != 4)
@@ -224,6 +241,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double dv = speed - command_.speed;
       const double dw = yaw_rate - command_.yaw_rate;
       const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
+      tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-dv * dv) * dt_;
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-dw * dw) * dt_;
       terms_[kPostureTrackingTerm] =
@@ -342,7 +360,7 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kLinVel + i, lin_vel[i]);
   priv(PrivilegedObs::kHeight, b.position.z());
   const Vec3 goal =
-      stunt ? Vec3(stunt_->waypoints[static_cast<std::size_t>(tracker_.goal())].p - x) : Vec3::Zero();
+      stunt ? Vec3(active_stunt_->waypoints[static_cast<std::size_t>(tracker_.goal())].p - x) : Vec3::Zero();
   for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kGoal + i, goal[i]);
   priv(PrivilegedObs::kTraveled, stunt ? tracker_.traveled() : 0.0);
   priv(PrivilegedObs::kBudget, stunt ? tracker_.distance_budget() : 0.0);
@@ -356,6 +374,8 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
 
 void LineRideEnv::SaveState(BinaryWriter& out) const {
   robot_->SaveState(out);
+  out.Put(height_scale_);
+  out.Put(pending_height_scale_);
   tracker_.SaveState(out);
   out.Put(rng_.state());
   out.Put(randomization_);
@@ -385,6 +405,12 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
 
 void LineRideEnv::LoadState(BinaryReader& in) {
   robot_->LoadState(in);
+  const double scale = in.Get<double>();
+  pending_height_scale_ = in.Get<double>();
+  if (!(scale > 0.0 && scale <= 1.0 && pending_height_scale_ > 0.0 && pending_height_scale_ <= 1.0))
+    throw std::invalid_argument("LineRideEnv::LoadState: bad curriculum height scale");
+  tracker_.Abort();
+  if (scale != height_scale_) ApplyHeightScale(scale);
   tracker_.LoadState(in);
   rng_.set_state(in.Get<std::array<std::uint64_t, 4>>());
   randomization_ = in.Get<PhysicsRandomization>();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace rl {
 namespace {
@@ -36,20 +37,24 @@ std::string_view StuntFailureName(StuntFailure f) {
   return "unknown";
 }
 
-StuntTracker::StuntTracker(const StuntSpec& spec) : spec_(spec) {
+StuntTracker::StuntTracker(const StuntSpec& spec) : spec_(&spec) { SetSpec(spec); }
+
+void StuntTracker::SetSpec(const StuntSpec& spec) {
+  if (active_) throw std::logic_error("StuntTracker::SetSpec: a stunt is running");
   if (spec.waypoints.empty())
     throw std::invalid_argument("StuntTracker: stunt '" + spec.name + "' has no waypoints");
+  spec_ = &spec;
 }
 
 void StuntTracker::Start() {
   active_ = true;
   goal_ = 0;
   x_prev_ = Vec3::Zero();
-  goal_distance_ = spec_.waypoints[0].p.norm();
+  goal_distance_ = spec_->waypoints[0].p.norm();
   traveled_ = 0.0;
   key_cursor_ = 0;
   metrics_ = StuntMetrics{};
-  metrics_.waypoints_total = static_cast<int>(spec_.waypoints.size());
+  metrics_.waypoints_total = static_cast<int>(spec_->waypoints.size());
   distance_sum_ = 0.0;
   distance_count_ = 0;
   nearest_ = 0;
@@ -58,12 +63,12 @@ void StuntTracker::Start() {
 }
 
 bool StuntTracker::in_sequence() const {
-  return key_cursor_ < spec_.key_orientations.size() &&
-         spec_.key_orientations[key_cursor_].kind == KeyOrientationKind::kSequence;
+  return key_cursor_ < spec_->key_orientations.size() &&
+         spec_->key_orientations[key_cursor_].kind == KeyOrientationKind::kSequence;
 }
 
 double StuntTracker::distance_budget() const {
-  return spec_.waypoints[static_cast<std::size_t>(goal_)].d - traveled_;
+  return spec_->waypoints[static_cast<std::size_t>(goal_)].d - traveled_;
 }
 
 void StuntTracker::Fail(StuntStep& out, StuntFailure f) {
@@ -83,14 +88,14 @@ void StuntTracker::End() {
 // on entering a sequence target: theta starts at the distance to it
 void StuntTracker::EnterSequenceTarget(const Quat& q) {
   if (in_sequence()) {
-    theta_prev_ = OrientationDistance(q, spec_.key_orientations[key_cursor_].q);
+    theta_prev_ = OrientationDistance(q, spec_->key_orientations[key_cursor_].q);
     theta_min_ = theta_prev_;
   }
 }
 
 // waypoint `waypoint` was just reached: resolve the position-based key orientations on it
 void StuntTracker::ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out) {
-  const auto& keys = spec_.key_orientations;
+  const auto& keys = spec_->key_orientations;
   // a sequence still running when its closing key's waypoint comes is incomplete (the
   // parser puts a position-based key after every sequence)
   if (in_sequence()) {
@@ -124,7 +129,7 @@ void StuntTracker::ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out) 
 StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, double dt) {
   StuntStep out;
   if (!active_) return out;
-  const auto& wps = spec_.waypoints;
+  const auto& wps = spec_->waypoints;
   const int last = static_cast<int>(wps.size()) - 1;
 
   // line reward toward the goal of the start of the step, and the traveled distance
@@ -137,7 +142,7 @@ StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, doub
 
   // sequence-based key orientation: progress toward the active target
   if (in_sequence()) {
-    const auto& key = spec_.key_orientations[key_cursor_];
+    const auto& key = spec_->key_orientations[key_cursor_];
     const double theta = OrientationDistance(q, key.q);
     out.sequence = -(theta - theta_prev_);
     theta_prev_ = theta;
@@ -155,7 +160,7 @@ StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, doub
   }
 
   // the goal advances while the base is inside the margin of it
-  while (active_ && goal_distance_ < spec_.margin) {
+  while (active_ && goal_distance_ < spec_->margin) {
     ++out.waypoints_reached;
     ++metrics_.waypoints_reached;
     ResolveWaypoint(goal_, q, out);
@@ -206,7 +211,7 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
   was_airborne_ = airborne;
 
   // distance to the dense guideline, searched near last step's nearest sample
-  const auto& pts = spec_.dense.points;
+  const auto& pts = spec_->dense.points;
   if (pts.size() >= 2) {
     const std::size_t lo = nearest_ > kNearestWindow ? nearest_ - kNearestWindow : 0;
     const std::size_t hi = std::min(pts.size() - 2, nearest_ + kNearestWindow);

@@ -89,6 +89,13 @@ struct StuntEvent {
   StuntMetrics metrics;       ///< kSucceeded and kFailed
 };
 
+/// Command tracking of one driving-mode step: measured minus commanded.
+struct DrivingTracking {
+  double speed_error = 0.0;     ///< forward speed [m/s]
+  double yaw_rate_error = 0.0;  ///< [rad/s]
+  std::array<double, 2> posture_error{};  ///< upper-body, lower-body [rad]
+};
+
 /// How the task is run.
 struct LineRideOptions {
   bool auto_trigger = true;   ///< training: stunts start after t_switch; else TriggerStunt()
@@ -115,6 +122,9 @@ class LineRideEnv final : public Env {
   const EpisodeStats& episode() const override { return stats_; }
   void SaveState(BinaryWriter& out) const override;
   void LoadState(BinaryReader& in) override;
+  /// Height curriculum: the guideline's heights times `level` (ScaleStuntHeight) from the
+  /// next trigger on.
+  void SetDifficulty(double level) override;
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
   bool TriggerStunt();
@@ -128,11 +138,15 @@ class LineRideEnv final : public Env {
   const DrivingCommand& command() const { return command_; }
   const StuntTracker& tracker() const { return tracker_; }
   const StuntSpec& stunt() const { return *stunt_; }
+  /// The stunt as the current curriculum level has it (stunt() at level 1).
+  const StuntSpec& active_stunt() const { return tracker_.spec(); }
   const TaskConfig& config() const { return config_; }
   const PhysicsRandomization& randomization() const { return randomization_; }
   /// Raw reward terms of the last step, weighted, in RewardTerm order.
   const std::array<double, kNumRewardTerms>& last_terms() const { return terms_; }
   const std::vector<StuntEvent>& events() const { return events_; }
+  /// Command tracking of the last step (zero after a stunt-mode step).
+  const DrivingTracking& last_tracking() const { return tracking_; }
   Robot& robot() { return *robot_; }
   const Robot& robot() const { return *robot_; }
   /// x_stunt and the trigger-frame orientation of the current base state.
@@ -142,6 +156,7 @@ class LineRideEnv final : public Env {
  private:
   void SampleCommands(bool all);
   void StartStunt();
+  void ApplyHeightScale(double scale);
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
   void ComputeObservation(const BaseState& b);
   Vec3 StuntPositionOf(const BaseState& b) const;
@@ -149,6 +164,8 @@ class LineRideEnv final : public Env {
 
   std::unique_ptr<Robot> robot_;
   std::shared_ptr<const StuntSpec> stunt_;
+  std::shared_ptr<const StuntSpec> active_stunt_;  // stunt_ at the applied height scale
+  double height_scale_ = 1.0, pending_height_scale_ = 1.0;
   TaskConfig config_;
   LineRideOptions options_;
   double dt_;
@@ -171,6 +188,7 @@ class LineRideEnv final : public Env {
   std::array<double, 4> default_targets_{};
   std::array<float, 4> last_action_{};
   std::array<double, kNumRewardTerms> terms_{};
+  DrivingTracking tracking_;
   EpisodeStats stats_;
   std::vector<StuntEvent> events_;
   std::array<float, Obs::kSize> obs_{};

@@ -57,8 +57,8 @@ struct StuntStep {
   double failed_theta = 0.0;      ///< [rad]
 };
 
-/// Tracks one stunt from its trigger. Not copyable state of a StuntSpec it does not own:
-/// the spec must outlive the tracker.
+/// Tracks one stunt from its trigger, on a StuntSpec it does not own: the spec must outlive
+/// the tracker (or its next SetSpec).
 class StuntTracker {
  public:
   explicit StuntTracker(const StuntSpec& spec);
@@ -71,6 +71,8 @@ class StuntTracker {
   StuntStep Update(const Vec3& x, const Quat& orientation, bool airborne, double dt);
   /// Ends the attempt from outside (fall, time-out, blow-up); metrics() stay readable.
   void Abort();
+  /// Tracks `spec` from the next Start (between attempts only: throws while active).
+  void SetSpec(const StuntSpec& spec);
 
   bool active() const { return active_; }
   int goal() const { return goal_; }                     ///< index of p_goal (0-based)
@@ -81,7 +83,7 @@ class StuntTracker {
   /// theta of the active sequence target, or 0 [rad].
   double sequence_theta() const { return in_sequence() ? theta_prev_ : 0.0; }
   const StuntMetrics& metrics() const { return metrics_; }
-  const StuntSpec& spec() const { return spec_; }
+  const StuntSpec& spec() const { return *spec_; }
 
   /// Everything that changes during an attempt, for checkpoints.
   void SaveState(BinaryWriter& out) const;
@@ -95,7 +97,7 @@ class StuntTracker {
   void Fail(StuntStep& out, StuntFailure f);
   void End();
 
-  const StuntSpec& spec_;
+  const StuntSpec* spec_;
   bool active_ = false;
   int goal_ = 0;
   double goal_distance_ = 0.0;   // |x_{t-1} - p_goal|
