@@ -34,7 +34,7 @@ task:
     line: 10                             # [1/m] guideline tracking: -(change of distance to the goal)
     key_orientation: 5                   # [-] position-based key orientation: exp(-theta) on reaching its waypoint
     sequence_orientation: 1              # [1/rad] sequence-based key orientation: -(change of theta)
-    stunt_success: 0                     # [-] once per finished stunt
+    stunt_success: 10                    # [-] once per finished stunt (not in the paper; see README)
     speed_tracking: 3                    # [1/s] exp(-|v - v_cmd|^2)
     yaw_rate_tracking: 3                 # [1/s] exp(-|w - w_cmd|^2)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
@@ -80,6 +80,11 @@ task:
     scale_lower_body: 0.5                # [rad] lower-body target = nominal + scale * a
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
+  curriculum:
+    height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
+    height_step: 0.1                     # [-] height scale added at each promotion
+    promote_at: 0.8                      # [-] success rate over a window that promotes
+    window: 200                          # [-] triggered stunts per window
 
 ppo:
   actor_hidden: [64, 64]               # [-] actor hidden layer sizes (ELU)

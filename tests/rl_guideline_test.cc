@@ -220,7 +220,9 @@ TEST(ScaleHeightTest, HeightsScaleWaypointsKeepTheirPlaceAndArcLengthsFollow) {
     EXPECT_NEAR(half.waypoints[i].p.z(), 0.5 * hop.waypoints[i].p.z(), 1e-12) << i;
     EXPECT_NEAR(half.waypoints[i].p.x(), hop.waypoints[i].p.x(), 1e-12) << i;
     EXPECT_LT(half.waypoints[i].d, hop.waypoints[i].d) << i;
-    if (i > 0) EXPECT_GT(half.waypoints[i].d, half.waypoints[i - 1].d) << i;
+    if (i > 0) {
+      EXPECT_GT(half.waypoints[i].d, half.waypoints[i - 1].d) << i;
+    }
   }
   EXPECT_NEAR(half.waypoints.back().d, half.dense.length(), 1e-12);
   EXPECT_NEAR(MaxZ(half), 0.5 * MaxZ(hop), 1e-12);
@@ -249,21 +251,25 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
     EXPECT_FALSE(DescribeStunt(s).empty());
   }
 
-  // MiniHop: 0.32 m high, lands at x = 0.5, pitch +17 before landing (waypoint 7)
+  // MiniHop: drawn 0.6 m high (a 0.3 m hop within the 0.3 m margin), lands near x = 0.85,
+  // pitch +17 before landing (waypoint 11)
   const StuntSpec mini = LoadStunt("stunts/minihop.yaml");
   EXPECT_EQ(mini.name, "MiniHop");
-  EXPECT_EQ(mini.waypoints.size(), 12u);
-  EXPECT_NEAR(MaxZ(mini), 0.32, 1e-4);
+  EXPECT_EQ(mini.waypoints.size(), 16u);
+  EXPECT_NEAR(MaxZ(mini), 0.6, 1e-3);
   ASSERT_EQ(mini.key_orientations.size(), 1u);
   const KeyOrientation& ko = mini.key_orientations[0];
   EXPECT_EQ(ko.kind, KeyOrientationKind::kPosition);
-  EXPECT_EQ(ko.waypoint, 6);  // waypoint: 7 in the file is 1-based
+  EXPECT_EQ(ko.waypoint, 10);  // waypoint: 11 in the file is 1-based
   EXPECT_NEAR(OrientationDistance(ko.q, QuatFromRollPitchYawDeg(0, 17, 0)), 0.0, 1e-12);
-  EXPECT_NEAR(ko.threshold, 30 * kDeg, 1e-12);
-  const Vec3 at = mini.waypoints[6].p;
-  EXPECT_GT(at.z(), 0.0);  // still in the air, on the way down
-  EXPECT_GT(at.x(), 0.25);
-  EXPECT_LT(at.x(), 0.5);
+  EXPECT_NEAR(ko.threshold, 25 * kDeg, 1e-12);
+  const Vec3 at = mini.waypoints[10].p;
+  EXPECT_GT(at.z(), 0.15);  // on the way down: within the margin of it means about to land
+  EXPECT_LT(at.z(), 0.35);
+  EXPECT_GT(at.x(), 0.55);
+  EXPECT_LT(at.x(), 0.85);
+  // no waypoint near the top is within the margin of a 0.2 m bump below it
+  EXPECT_GT((mini.waypoints[7].p - Vec3(mini.waypoints[7].p.x(), 0, 0.2)).norm(), mini.margin);
 
   // the ablation: the same waypoints, no key orientation
   const StuntSpec no_ko = LoadStunt("stunts/minihop_no_ko.yaml");
@@ -274,15 +280,17 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
     EXPECT_EQ(no_ko.waypoints[i].d, mini.waypoints[i].d);
   }
 
-  // LargeHop: 0.56 m high, run-out of 0.5 m after landing at x = 0.8
+  // LargeHop: drawn 0.88 m high (a 0.55 m hop within the margin), run-out of 0.5 m after
+  // landing at x = 1.1
   const StuntSpec large = LoadStunt("stunts/largehop.yaml");
-  EXPECT_NEAR(MaxZ(large), 0.56, 1e-4);
-  EXPECT_NEAR(large.waypoints.back().p.x() - 0.8, 0.5, 1e-12);
+  EXPECT_NEAR(MaxZ(large), 0.88, 1e-3);
+  EXPECT_NEAR(large.waypoints.back().p.x() - 1.1, 0.5, 1e-12);
 
-  // ThreePointTurn: seven 0.6 m segments, ending turned 180 degrees
+  // ThreePointTurn: arcs of 1.2 m radius (90, 45 and 45 degrees: 3.77 m, as 15-degree
+  // chords) and a 0.6 m run-out, ending turned 180 degrees
   const StuntSpec turn = LoadStunt("stunts/threepointturn.yaml");
-  EXPECT_NEAR(turn.length(), 4.2, 1e-12);
-  EXPECT_TRUE(turn.waypoints[5].p.isApprox(Vec3(1.08, 0.96, 0), 1e-12));  // the reversal
+  EXPECT_NEAR(turn.length(), 12 * 2 * 1.2 * std::sin(7.5 * kDeg) + 0.6, 2e-3);
+  EXPECT_LT((turn.waypoints[5].p - Vec3(1.2, 1.2, 0)).norm(), 0.02);  // the reversal
   ASSERT_EQ(turn.key_orientations.size(), 3u);
   EXPECT_EQ(turn.key_orientations.back().waypoint, 13);
   EXPECT_NEAR(OrientationDistance(turn.key_orientations.back().q,
@@ -326,7 +334,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   const umv_test::UmvRun r = umv_test::RunUmv(args);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (12 waypoints, 1.257 m, 1 key orientations)\n"),
+  EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (16 waypoints, 2.088 m, 1 key orientations)\n"),
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 3.045 m, 5 key orientations)\n"),
@@ -337,7 +345,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   const umv_test::UmvRun show = umv_test::RunUmv("guideline show stunts/minihop.yaml");
   EXPECT_EQ(show.code, 0);
   EXPECT_NE(show.out.find("MiniHop: a small hop"), std::string::npos) << show.out;
-  EXPECT_NE(show.out.find("at waypoint 7"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("at waypoint 11"), std::string::npos) << show.out;
   EXPECT_NE(show.out.find("pitch 17"), std::string::npos) << show.out;
 }
 

@@ -47,7 +47,7 @@ struct RewardConfig {
   double line = 10.0;                 ///< times -(|x_t - p_goal| - |x_{t-1} - p_goal|) [1/m]
   double key_orientation = 5.0;       ///< times exp(-theta), once on reaching the waypoint
   double sequence_orientation = 1.0;  ///< times -(theta_t - theta_{t-1}) [1/rad]
-  double stunt_success = 0.0;         ///< once per finished stunt (not in the paper)
+  double stunt_success = 10.0;         ///< once per finished stunt (not in the paper)
   double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2), per second
   double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2), per second
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
@@ -87,7 +87,7 @@ struct ActionConfig {
 /// A height curriculum for hops: the guideline's heights start scaled down and grow by
 /// `step` each time the stunts of the last `window` triggers succeeded often enough.
 struct CurriculumConfig {
-  double height_start = 1.0;  ///< height scale at the start; 1 = no curriculum [-]
+  double height_start = 0.4;  ///< height scale at the start; 1 = no curriculum [-]
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]
