@@ -291,8 +291,15 @@ TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
   const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
   for (int i = 0; i < 200; ++i) ASSERT_FALSE(env->Step(drive).done());
   EXPECT_EQ(env->mode(), Mode::kDriving);  // no trigger without TriggerStunt
+  // another stunt for the next trigger: taken in driving mode, refused in stunt mode
+  const auto turn = std::make_shared<const StuntSpec>(LoadStunt("stunts/threepointturn.yaml"));
+  EXPECT_TRUE(env->SetStunt(turn));
+  EXPECT_EQ(env->active_stunt().name, "ThreePointTurn");
   EXPECT_TRUE(env->TriggerStunt());
   EXPECT_FALSE(env->TriggerStunt());  // refused while a stunt runs
+  EXPECT_FALSE(env->SetStunt(std::make_shared<const StuntSpec>(LoadStunt("stunts/minihop.yaml"))));
+  EXPECT_EQ(env->active_stunt().name, "ThreePointTurn");
+  EXPECT_EQ(env->tracker().metrics().waypoints_total, 14);
   EXPECT_EQ(env->events().back().type, StuntEvent::Type::kTriggered);
   // the per-term sums add up to the return
   double sum = 0.0;

@@ -105,6 +105,15 @@ void LineRideEnv::Reset(std::uint64_t seed) {
 
 void LineRideEnv::SetCommand(const DrivingCommand& command) { command_ = command; }
 
+bool LineRideEnv::SetStunt(std::shared_ptr<const StuntSpec> stunt) {
+  if (mode_ == Mode::kStunt) return false;
+  if (!stunt || stunt->waypoints.empty())
+    throw std::invalid_argument("LineRideEnv::SetStunt: a stunt with waypoints is needed");
+  stunt_ = std::move(stunt);
+  ApplyHeightScale(height_scale_);
+  return true;
+}
+
 bool LineRideEnv::TriggerStunt() {
   if (mode_ == Mode::kStunt) return false;
   StartStunt();

@@ -130,6 +130,9 @@ class LineRideEnv final : public Env {
   bool TriggerStunt();
   /// Sets the driving command (deployment; used when options.auto_commands is false).
   void SetCommand(const DrivingCommand& command);
+  /// Switches to another stunt for the next trigger (deployment with one policy per stunt).
+  /// False, and nothing changes, in stunt mode.
+  bool SetStunt(std::shared_ptr<const StuntSpec> stunt);
 
   Mode mode() const { return mode_; }
   double time() const { return time_; }
