@@ -76,6 +76,11 @@ void RunEval(const EvalOptions& o) {
   fmt::print("  driving: speed error {:.3f} m/s, yaw-rate error {:.3f} rad/s, falls {}\n",
              r.mean_speed_error, r.mean_yaw_rate_error, r.falls);
   for (const auto& [reason, n] : r.failures) fmt::print("  failed: {} x{}\n", reason, n);
+  if (!r.failures_by_waypoint.empty()) {
+    fmt::print("  failed heading for waypoint:");
+    for (const auto& [w, n] : r.failures_by_waypoint) fmt::print(" {} x{}", w, n);
+    fmt::print("\n");
+  }
   if (!o.json.empty()) {
     common::WriteFileAtomic(o.json, r.ToJson(o.policy, stunt.name));
     fmt::print("written {}\n", o.json);

@@ -1,12 +1,34 @@
 #!/usr/bin/env bash
-# The main job on defaults. At this stage of the project: install what is missing, build,
-# and run the UMV simulation demo (balance from a lean while rolling, then an open-loop hop),
-# writing the trajectory to runs/demo/trajectory.csv. Later stages train, evaluate, report.
+# The main job on defaults: install what is missing, build, train the default stunt
+# (MiniHop) on a short budget, evaluate it and the shipped fully trained MiniHop policy the
+# same way (3 stunts per episode, domain randomization on, seeds not used in training, plus
+# the 50 s driving test), and write the report: runs/minihop-DATE/report.txt with the JSON
+# files beside it.
+#   UMV_TRAIN_ITERATIONS  training iterations (default 1500: about 9M env steps, 6-10 min
+#                         on 2 cores; the shipped policy had 3000)
+#   UMV_EVAL_EPISODES     evaluation episodes per policy (default 50, 150 stunts)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j2
-mkdir -p runs/demo
-build/cli/umv sim --csv runs/demo/trajectory.csv "$@"
+
+umv=build/cli/umv
+run="runs/minihop-$(date +%Y%m%d-%H%M%S)"
+episodes="${UMV_EVAL_EPISODES:-50}"
+"$umv" train --stunt stunts/minihop.yaml --out "$run" --iterations "${UMV_TRAIN_ITERATIONS:-1500}"
+
+report="$run/report.txt"
+{
+  echo "# MiniHop: this run ($run) and the shipped policy (policies/minihop), same seeds"
+  echo
+  for policy in "$run/policy.bin" policies/minihop/policy.bin; do
+    name=$([ "$policy" = "$run/policy.bin" ] && echo this_run || echo shipped)
+    "$umv" eval --policy "$policy" --episodes "$episodes" --json "$run/eval_$name.json"
+    "$umv" eval --policy "$policy" --driving --episodes 10 --json "$run/driving_$name.json"
+    echo
+  done
+} | tee "$report.tmp"
+mv "$report.tmp" "$report"
+echo "report: $report"

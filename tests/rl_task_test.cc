@@ -279,6 +279,28 @@ TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
   }
 }
 
+TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile) {
+  const StuntSpec turn = LoadStunt("stunts/threepointturn.yaml");
+  CurriculumConfig c;
+  c.height_start = 0.4;
+  c.margin_start = 2.0;
+  c.threshold_start = 1.5;
+  const StuntSpec start = StuntAtLevel(turn, c, 0.4);
+  EXPECT_NEAR(start.margin, 2.0 * turn.margin, 1e-12);
+  EXPECT_NEAR(start.key_orientations[0].threshold, 1.5 * turn.key_orientations[0].threshold, 1e-12);
+  const StuntSpec middle = StuntAtLevel(turn, c, 0.7);  // half way
+  EXPECT_NEAR(middle.margin, 1.5 * turn.margin, 1e-12);
+  EXPECT_NEAR(middle.key_orientations[2].threshold, 1.25 * turn.key_orientations[2].threshold, 1e-12);
+  const StuntSpec end = StuntAtLevel(turn, c, 1.0);
+  EXPECT_EQ(end.margin, turn.margin);
+  EXPECT_EQ(end.key_orientations[1].threshold, turn.key_orientations[1].threshold);
+  c.threshold_start = 10.0;  // capped at 180 degrees
+  EXPECT_NEAR(StuntAtLevel(turn, c, 0.4).key_orientations[0].threshold, std::numbers::pi, 1e-12);
+  // without a curriculum (start 1) nothing changes
+  c.height_start = 1.0;
+  EXPECT_EQ(StuntAtLevel(turn, c, 1.0).margin, turn.margin);
+}
+
 TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
   LineRideOptions o;
   o.auto_trigger = false;

@@ -106,8 +106,8 @@ TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
   EXPECT_EQ(second.env_steps(), full.env_steps());
   EXPECT_TRUE(Weights(second) == Weights(full));
   EXPECT_EQ(second.ppo().learning_rate(), full.ppo().learning_rate());
-  EXPECT_GT(full.curriculum_height(), 0.5);  // the curriculum moved during the run
-  EXPECT_EQ(second.curriculum_height(), full.curriculum_height());
+  EXPECT_GT(full.curriculum_level(), 0.5);  // the curriculum moved during the run
+  EXPECT_EQ(second.curriculum_level(), full.curriculum_level());
   EXPECT_TRUE(std::vector<float>(second.envs().obs().begin(), second.envs().obs().end()) ==
               std::vector<float>(full.envs().obs().begin(), full.envs().obs().end()));
   // the logs agree too, line for line except the timings
@@ -130,7 +130,7 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
   // expected: +0.25 after each iteration that ended an episode with a triggered stunt
   const fs::path dir = FreshDir("curriculum");
   OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
-  EXPECT_DOUBLE_EQ(r.curriculum_height(), 0.4);
+  EXPECT_DOUBLE_EQ(r.curriculum_level(), 0.4);
   double expected = 0.4;
   int promotions = 0;
   r.Learn(nullptr, [&](const IterationLog& it) {
@@ -138,10 +138,10 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
       expected = std::min(1.0, expected + 0.25);
       ++promotions;
     }
-    EXPECT_DOUBLE_EQ(it.curriculum_height, expected) << it.iteration;
+    EXPECT_DOUBLE_EQ(it.curriculum_level, expected) << it.iteration;
   });
   EXPECT_GE(promotions, 1);  // the test must see the curriculum move
-  EXPECT_DOUBLE_EQ(r.curriculum_height(), expected);
+  EXPECT_DOUBLE_EQ(r.curriculum_level(), expected);
   // the environments track a level of the curriculum, a promoted one from their next trigger
   double highest = 0.0;
   for (int i = 0; i < r.envs().num_envs(); ++i) {
@@ -159,7 +159,9 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
   c.runner.iterations = 3;
   OnPolicyRunner strict(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("curriculum_strict").string());
   strict.Learn(nullptr, [&](const IterationLog& it) {
-    if (it.stunts_triggered > it.stunts_succeeded) EXPECT_DOUBLE_EQ(it.curriculum_height, 0.4);
+    if (it.stunts_triggered > it.stunts_succeeded) {
+      EXPECT_DOUBLE_EQ(it.curriculum_level, 0.4);
+    }
   });
 }
 

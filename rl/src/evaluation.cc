@@ -222,6 +222,11 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
       ++ended;
       if (e.type == StuntEvent::Type::kFailed) {
         ++r.failures[std::string(StuntFailureName(e.failure))];
+        // the goal of the moment (the key's waypoint for a key-orientation failure)
+        const int goal = e.failure == StuntFailure::kKeyOrientation
+                             ? stunt.key_orientations[static_cast<std::size_t>(e.key)].waypoint
+                             : e.waypoint;
+        if (goal >= 0) ++r.failures_by_waypoint[goal + 1];
         continue;
       }
       const StuntMetrics& m = e.metrics;
@@ -281,6 +286,9 @@ std::string EvalResult::ToJson(const std::string& policy, const std::string& stu
   j["mean_yaw_rate_error"] = mean_yaw_rate_error;
   j["falls"] = falls;
   j["failures"] = failures;
+  nlohmann::json by_waypoint = nlohmann::json::object();
+  for (const auto& [w, n] : failures_by_waypoint) by_waypoint[std::to_string(w)] = n;
+  j["failures_by_waypoint"] = by_waypoint;
   return j.dump(2) + "\n";
 }
 

@@ -115,22 +115,22 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
                                envs_->num_actions(), config_.ppo,
                                DeriveSeed(static_cast<std::uint64_t>(r.seed), 0x9F), r.threads);
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
-  height_ = config_.task.curriculum.height_start;
-  envs_->SetDifficulty(height_);
+  level_ = config_.task.curriculum.height_start;
+  envs_->SetDifficulty(level_);
   fs::create_directories(dir_);
 }
 
-// promotes the height after a window of stunts that succeeded often enough; each window
+// promotes the curriculum level after a window of stunts that succeeded often enough; each window
 // starts afresh, so the rate is that of the current level
 void OnPolicyRunner::UpdateCurriculum(const IterationLog& log) {
   const CurriculumConfig& c = config_.task.curriculum;
-  if (height_ >= 1.0) return;
+  if (level_ >= 1.0) return;
   window_triggered_ += log.stunts_triggered;
   window_succeeded_ += log.stunts_succeeded;
   if (window_triggered_ < c.window) return;
   if (window_succeeded_ >= c.promote_at * window_triggered_) {
-    height_ = std::min(1.0, height_ + c.height_step);
-    envs_->SetDifficulty(height_);
+    level_ = std::min(1.0, level_ + c.height_step);
+    envs_->SetDifficulty(level_);
   }
   window_triggered_ = window_succeeded_ = 0;
 }
@@ -178,7 +178,7 @@ IterationLog OnPolicyRunner::RunIteration() {
   log.stunt_success_rate =
       log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
   UpdateCurriculum(log);
-  log.curriculum_height = height_;
+  log.curriculum_level = level_;
   return log;
 }
 
@@ -205,7 +205,7 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["stunts_succeeded"] = it.stunts_succeeded;
     j["stunt_success_rate"] = it.stunt_success_rate;
     j["falls"] = it.falls;
-    j["curriculum_height"] = it.curriculum_height;
+    j["curriculum_level"] = it.curriculum_level;
     for (std::size_t k = 0; k < names.size(); ++k) j["reward/" + names[k]] = it.mean_terms[k];
     j["ppo/surrogate"] = it.ppo.surrogate;
     j["ppo/value_loss"] = it.ppo.value_loss;
@@ -249,7 +249,7 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   PutAdam(p, ppo_->std_optimizer());
   p.Put(ppo_->learning_rate());
   p.Put(ppo_->rng().state());
-  p.Put(height_);
+  p.Put(level_);
   p.Put(window_triggered_);
   p.Put(window_succeeded_);
   envs_->SaveState(p);
@@ -298,7 +298,7 @@ void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
     GetAdam(p, ppo_->std_optimizer());
     ppo_->set_learning_rate(p.Get<double>());
     ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
-    height_ = p.Get<double>();
+    level_ = p.Get<double>();
     window_triggered_ = p.Get<int>();
     window_succeeded_ = p.Get<int>();
     envs_->LoadState(p);

@@ -84,10 +84,14 @@ struct ActionConfig {
   std::array<double, 4> scale{1.0, 0.5, 0.5, 10.0};  ///< upper, lower, fork [rad], rear [rad/s]
 };
 
-/// A height curriculum for hops: the guideline's heights start scaled down and grow by
-/// `step` each time the stunts of the last `window` triggers succeeded often enough.
+/// A curriculum: the level starts at height_start and grows by height_step each time the
+/// stunts of the last `window` triggers succeeded often enough. At a level the guideline's
+/// heights are scaled by it, and the margin and key-orientation thresholds are widened by
+/// up to margin_start and threshold_start (StuntAtLevel in rl/tasks/lineride.h).
 struct CurriculumConfig {
-  double height_start = 0.4;  ///< height scale at the start; 1 = no curriculum [-]
+  double height_start = 0.4;  ///< level (height scale) at the start; 1 = no curriculum [-]
+  double margin_start = 1.0;  ///< margin factor at the start, 1 at level 1 [-]
+  double threshold_start = 1.0;  ///< key-orientation threshold factor at the start [-]
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]

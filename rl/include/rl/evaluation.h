@@ -44,6 +44,8 @@ struct EvalResult {
   double mean_yaw_rate_error = 0.0;    ///< [rad/s]
   int falls = 0;
   std::map<std::string, int> failures; ///< by reason (StuntFailureName)
+  /// Failed attempts by the waypoint they were heading for (1-based, as in stunt files).
+  std::map<int, int> failures_by_waypoint;
   /// JSON text of the result (the keys of this struct, snake_case).
   std::string ToJson(const std::string& policy, const std::string& stunt) const;
 };

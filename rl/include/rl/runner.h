@@ -52,7 +52,7 @@ struct IterationLog {
   double mean_return = 0.0, mean_length = 0.0;
   int stunts_triggered = 0, stunts_succeeded = 0, falls = 0;
   double stunt_success_rate = 0.0;  ///< succeeded / triggered over the ended episodes
-  double curriculum_height = 1.0;   ///< height scale of the guideline after this iteration
+  double curriculum_level = 1.0;    ///< curriculum level after this iteration (1 = the stunt file)
   std::vector<double> mean_terms;   ///< per reward term, per ended episode
   PpoStats ppo;
 };
@@ -82,8 +82,8 @@ class OnPolicyRunner {
   /// Iteration of the last checkpoint written or loaded, or -1 when there is none.
   int last_checkpoint() const { return last_checkpoint_; }
   std::int64_t env_steps() const { return env_steps_; }
-  /// The height curriculum's current scale (1 without a curriculum).
-  double curriculum_height() const { return height_; }
+  /// The curriculum level (1 without a curriculum, or at its end).
+  double curriculum_level() const { return level_; }
   const TrainConfig& config() const { return config_; }
   Ppo& ppo() { return *ppo_; }
   VecEnv& envs() { return *envs_; }
@@ -99,8 +99,8 @@ class OnPolicyRunner {
   mutable int last_checkpoint_ = -1;
   std::int64_t env_steps_ = 0;
   std::vector<float> actions_;
-  // height curriculum: the scale and the stunts counted in the current window
-  double height_ = 1.0;
+  // curriculum: the level and the stunts counted in the current window
+  double level_ = 1.0;
   int window_triggered_ = 0, window_succeeded_ = 0;
   void UpdateCurriculum(const IterationLog& log);
 };

@@ -26,6 +26,16 @@ double SampleScale(Rng& rng, const RandomRange& r, bool randomize) {
 
 }  // namespace
 
+StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double level) {
+  StuntSpec out = ScaleStuntHeight(stunt, level);
+  // what is left of the curriculum: 1 at its start, 0 at level 1
+  const double left = c.height_start < 1.0 ? std::clamp((1.0 - level) / (1.0 - c.height_start), 0.0, 1.0) : 0.0;
+  out.margin *= 1.0 + (c.margin_start - 1.0) * left;
+  for (KeyOrientation& k : out.key_orientations)
+    k.threshold = std::min(std::numbers::pi, k.threshold * (1.0 + (c.threshold_start - 1.0) * left));
+  return out;
+}
+
 const std::vector<std::string>& RewardTermNames() {
   static const std::vector<std::string> names = {
       "line",          "key_orientation",  "sequence_orientation", "stunt_success",
@@ -110,7 +120,7 @@ bool LineRideEnv::SetStunt(std::shared_ptr<const StuntSpec> stunt) {
   if (!stunt || stunt->waypoints.empty())
     throw std::invalid_argument("LineRideEnv::SetStunt: a stunt with waypoints is needed");
   stunt_ = std::move(stunt);
-  ApplyHeightScale(height_scale_);
+  ApplyLevel(level_);
   return true;
 }
 
@@ -123,19 +133,20 @@ bool LineRideEnv::TriggerStunt() {
 void LineRideEnv::SetDifficulty(double level) {
   if (!(level > 0.0 && level <= 1.0))
     throw std::invalid_argument("LineRideEnv::SetDifficulty: level must be in (0, 1]");
-  pending_height_scale_ = level;
+  pending_level_ = level;
 }
 
-// the stunt at a height scale, for the tracker (which must not be running)
-void LineRideEnv::ApplyHeightScale(double scale) {
-  height_scale_ = scale;
-  active_stunt_ = scale == 1.0 ? stunt_
-                               : std::make_shared<const StuntSpec>(ScaleStuntHeight(*stunt_, scale));
+// the stunt at a curriculum level, for the tracker (which must not be running)
+void LineRideEnv::ApplyLevel(double level) {
+  level_ = level;
+  active_stunt_ = level == 1.0 ? stunt_
+                               : std::make_shared<const StuntSpec>(
+                                     StuntAtLevel(*stunt_, config_.curriculum, level));
   tracker_.SetSpec(*active_stunt_);
 }
 
 void LineRideEnv::StartStunt() {
-  if (pending_height_scale_ != height_scale_) ApplyHeightScale(pending_height_scale_);
+  if (pending_level_ != level_) ApplyLevel(pending_level_);
   const BaseState b = robot_->base();
   trigger_position_ = b.position;
   trigger_yaw_ = HeadingYaw(b.orientation);
@@ -383,8 +394,8 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
 
 void LineRideEnv::SaveState(BinaryWriter& out) const {
   robot_->SaveState(out);
-  out.Put(height_scale_);
-  out.Put(pending_height_scale_);
+  out.Put(level_);
+  out.Put(pending_level_);
   tracker_.SaveState(out);
   out.Put(rng_.state());
   out.Put(randomization_);
@@ -415,11 +426,11 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
 void LineRideEnv::LoadState(BinaryReader& in) {
   robot_->LoadState(in);
   const double scale = in.Get<double>();
-  pending_height_scale_ = in.Get<double>();
-  if (!(scale > 0.0 && scale <= 1.0 && pending_height_scale_ > 0.0 && pending_height_scale_ <= 1.0))
+  pending_level_ = in.Get<double>();
+  if (!(scale > 0.0 && scale <= 1.0 && pending_level_ > 0.0 && pending_level_ <= 1.0))
     throw std::invalid_argument("LineRideEnv::LoadState: bad curriculum height scale");
   tracker_.Abort();
-  if (scale != height_scale_) ApplyHeightScale(scale);
+  if (scale != level_) ApplyLevel(scale);
   tracker_.LoadState(in);
   rng_.set_state(in.Get<std::array<std::uint64_t, 4>>());
   randomization_ = in.Get<PhysicsRandomization>();

@@ -96,6 +96,12 @@ struct DrivingTracking {
   std::array<double, 2> posture_error{};  ///< upper-body, lower-body [rad]
 };
 
+/// The stunt at curriculum level `level` in [c.height_start, 1]: heights times level
+/// (ScaleStuntHeight), the margin and the key-orientation thresholds widened by
+/// c.margin_start and c.threshold_start at the curriculum's start, linearly back to the
+/// stunt file's values at level 1 (thresholds capped at 180 degrees).
+StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double level);
+
 /// How the task is run.
 struct LineRideOptions {
   bool auto_trigger = true;   ///< training: stunts start after t_switch; else TriggerStunt()
@@ -122,8 +128,7 @@ class LineRideEnv final : public Env {
   const EpisodeStats& episode() const override { return stats_; }
   void SaveState(BinaryWriter& out) const override;
   void LoadState(BinaryReader& in) override;
-  /// Height curriculum: the guideline's heights times `level` (ScaleStuntHeight) from the
-  /// next trigger on.
+  /// Curriculum: the stunt at `level` (StuntAtLevel) from the next trigger on.
   void SetDifficulty(double level) override;
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
@@ -159,7 +164,7 @@ class LineRideEnv final : public Env {
  private:
   void SampleCommands(bool all);
   void StartStunt();
-  void ApplyHeightScale(double scale);
+  void ApplyLevel(double level);
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
   void ComputeObservation(const BaseState& b);
   Vec3 StuntPositionOf(const BaseState& b) const;
@@ -167,8 +172,8 @@ class LineRideEnv final : public Env {
 
   std::unique_ptr<Robot> robot_;
   std::shared_ptr<const StuntSpec> stunt_;
-  std::shared_ptr<const StuntSpec> active_stunt_;  // stunt_ at the applied height scale
-  double height_scale_ = 1.0, pending_height_scale_ = 1.0;
+  std::shared_ptr<const StuntSpec> active_stunt_;  // stunt_ at the applied level
+  double level_ = 1.0, pending_level_ = 1.0;      // curriculum level applied, to apply
   TaskConfig config_;
   LineRideOptions options_;
   double dt_;

@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""Copies a finished `umv train` run into policies/NAME/ for shipping: the policy, the exact
+configuration, the training log thinned to every 10th iteration (plus the last), and
+training.json with what the README quotes: iterations, env steps, the summed iteration time,
+the machine, and the env steps at which the full-height stunt first reached 90% success
+over 20 consecutive iterations. Files are written to a temporary name, then renamed."""
+import argparse
+import json
+import os
+import platform
+import shutil
+import sys
+
+
+def atomic_write(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("run", help="run directory of umv train")
+    ap.add_argument("name", help="folder under policies/, e.g. minihop")
+    ap.add_argument("--command", required=True, help="the command line(s) that trained it")
+    ap.add_argument("--note", default="", help="anything about how it was trained")
+    a = ap.parse_args()
+    for f in ("policy.bin", "config.yaml", "log.jsonl"):
+        if not os.path.exists(os.path.join(a.run, f)):
+            sys.exit(f"error: {a.run}/{f} is missing: is {a.run} a finished umv train run?")
+    lines = [json.loads(l) for l in open(os.path.join(a.run, "log.jsonl")) if l.strip()]
+    if not lines:
+        sys.exit(f"error: {a.run}/log.jsonl is empty")
+    out = os.path.join("policies", a.name)
+    os.makedirs(out, exist_ok=True)
+
+    # first iteration at full height with 90% success summed over a 20-iteration window
+    reached = None
+    for i in range(len(lines)):
+        w = lines[max(0, i - 19): i + 1]
+        if len(w) < 20 or any(x.get("curriculum_level", x.get("curriculum_height", 1.0)) < 1.0 for x in w):
+            continue
+        trig = sum(x["stunts_triggered"] for x in w)
+        if trig > 0 and sum(x["stunts_succeeded"] for x in w) >= 0.9 * trig:
+            reached = lines[i]
+            break
+    summary = {
+        "command": a.command,
+        "note": a.note,
+        "iterations": lines[-1]["iteration"],
+        "env_steps": lines[-1]["env_steps"],
+        "iteration_time_s": round(sum(x["collect_s"] + x["update_s"] for x in lines), 1),
+        "env_steps_to_90pct": reached["env_steps"] if reached else None,
+        "iteration_at_90pct": reached["iteration"] if reached else None,
+        "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+                    "system": platform.platform()},
+    }
+    try:
+        with open("/proc/cpuinfo") as f:
+            for l in f:
+                if l.startswith("model name"):
+                    summary["machine"]["cpu"] = l.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    shutil.copyfile(os.path.join(a.run, "policy.bin"), os.path.join(out, "policy.bin.tmp"))
+    os.replace(os.path.join(out, "policy.bin.tmp"), os.path.join(out, "policy.bin"))
+    atomic_write(os.path.join(out, "config.yaml"), open(os.path.join(a.run, "config.yaml")).read())
+    thin = [l for l in lines if l["iteration"] % 10 == 0 or l is lines[-1]]
+    atomic_write(os.path.join(out, "log.jsonl"), "".join(json.dumps(l) + "\n" for l in thin))
+    atomic_write(os.path.join(out, "training.json"), json.dumps(summary, indent=2) + "\n")
+    print(f"{out}: policy.bin, config.yaml, log.jsonl ({len(thin)} of {len(lines)} lines), training.json")
+
+
+if __name__ == "__main__":
+    main()
