@@ -19,6 +19,11 @@ def atomic_write(path, text):
     os.replace(tmp, path)
 
 
+def level(line):
+    """The curriculum level of a log line (older logs call it curriculum_height)."""
+    return line.get("curriculum_level", line.get("curriculum_height", 1.0))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("run", help="run directory of umv train")
@@ -39,12 +44,23 @@ def main():
     reached = None
     for i in range(len(lines)):
         w = lines[max(0, i - 19): i + 1]
-        if len(w) < 20 or any(x.get("curriculum_level", x.get("curriculum_height", 1.0)) < 1.0 for x in w):
+        if len(w) < 20 or any(level(x) < 1.0 - 1e-9 for x in w):
             continue
         trig = sum(x["stunts_triggered"] for x in w)
         if trig > 0 and sum(x["stunts_succeeded"] for x in w) >= 0.9 * trig:
             reached = lines[i]
             break
+    # the learning curve: per 100 iterations, the level and the success over that window
+    curve = []
+    for start in range(0, len(lines), 100):
+        w = lines[start: start + 100]
+        trig = sum(x["stunts_triggered"] for x in w)
+        curve.append({
+            "iteration": w[-1]["iteration"], "env_steps": w[-1]["env_steps"],
+            "level": round(level(w[-1]), 3),
+            "success_rate": round(sum(x["stunts_succeeded"] for x in w) / trig, 3) if trig else None,
+            "mean_return": round(sum(x["mean_return"] for x in w) / len(w), 2),
+            "mean_length": round(sum(x["mean_length"] for x in w) / len(w), 1)})
     summary = {
         "command": a.command,
         "note": a.note,
@@ -53,6 +69,7 @@ def main():
         "iteration_time_s": round(sum(x["collect_s"] + x["update_s"] for x in lines), 1),
         "env_steps_to_90pct": reached["env_steps"] if reached else None,
         "iteration_at_90pct": reached["iteration"] if reached else None,
+        "curve": curve,
         "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                     "system": platform.platform()},
     }

@@ -154,6 +154,19 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
   }
   EXPECT_GT(highest, 0.4 + 1e-9);
 
+  // steps that do not add up to 1 in floating point still end exactly at the stunt file
+  c.task.curriculum.height_step = 0.1;
+  c.runner.iterations = 40;
+  OnPolicyRunner tenths(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("curriculum_tenths").string());
+  int changes = 0;
+  double last = 0.4;
+  tenths.Learn(nullptr, [&](const IterationLog& it) {
+    if (it.curriculum_level != last) ++changes;
+    last = it.curriculum_level;
+  });
+  EXPECT_EQ(tenths.curriculum_level(), 1.0);
+  EXPECT_EQ(changes, 6);  // 0.5 ... 0.9, then 1.0 (not 0.9999999999999999 and once more)
+
   // a window that misses promote_at does not promote, and starts afresh
   c.task.curriculum.promote_at = 1.0;
   c.runner.iterations = 3;

@@ -129,7 +129,8 @@ void OnPolicyRunner::UpdateCurriculum(const IterationLog& log) {
   window_succeeded_ += log.stunts_succeeded;
   if (window_triggered_ < c.window) return;
   if (window_succeeded_ >= c.promote_at * window_triggered_) {
-    level_ = std::min(1.0, level_ + c.height_step);
+    level_ = level_ + c.height_step;
+    if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
     envs_->SetDifficulty(level_);
   }
   window_triggered_ = window_succeeded_ = 0;

@@ -1,0 +1,59 @@
+// The trained policies under policies/ (one folder per stunt: policy.bin and how it was
+// made): each loads and still does its stunt and drives. A change to the physics, the task
+// or the network code that breaks a shipped policy fails here.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "rl/evaluation.h"
+#include "rl/runner.h"
+
+namespace rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<fs::path> ShippedPolicies() {
+  std::vector<fs::path> out;
+  for (const auto& entry : fs::directory_iterator("policies"))
+    if (fs::exists(entry.path() / "policy.bin")) out.push_back(entry.path() / "policy.bin");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
+  const auto policies = ShippedPolicies();
+  ASSERT_FALSE(policies.empty()) << "no policies/*/policy.bin";
+  for (const fs::path& path : policies) {
+    SCOPED_TRACE(path.string());
+    const Policy policy = LoadPolicy(path.string());
+    ASSERT_FALSE(policy.stunt_file.empty());
+    const StuntSpec stunt = LoadStunt(policy.stunt_file);
+    EXPECT_EQ(stunt.name, policy.stunt);
+    const TaskConfig task = ParseTrainConfig(policy.config_yaml, path.string()).task;
+    // 8 episodes of 3 stunts with randomization on, seeds not used in training: at least
+    // 3/4 of the 24 stunts (a failure ends its episode, so fewer may be triggered)
+    EvalConfig c;
+    c.episodes = 8;
+    c.seed = 7000;
+    const EvalResult r = Evaluate(policy, stunt, task, umv::UmvParams{}, c);
+    EXPECT_GE(r.successes, 18) << r.ToJson(path.string(), stunt.name);
+    // hops are real hops: the guideline's top is high, the apex of the successful ones too
+    double top = 0.0;
+    for (const Waypoint& w : stunt.waypoints) top = std::max(top, w.p.z());
+    if (top > 0.1) {
+      EXPECT_GT(r.mean_apex_height, 0.2);
+    }
+    // and it drives: the 50 s driving test without a fall
+    c.episodes = 2;
+    const DrivingEvalResult d =
+        EvaluateDriving(policy, stunt, task, umv::UmvParams{}, c, DefaultDrivingSequence());
+    EXPECT_EQ(d.falls, 0) << d.ToJson(path.string());
+    EXPECT_LT(d.mean_speed_error, 0.9);  // a regression guard: the shipped ones track 0.6-0.7
+  }
+}
+
+}  // namespace
+}  // namespace rl
