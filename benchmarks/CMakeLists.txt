@@ -15,3 +15,12 @@ add_executable(bench_train bench_train.cc)
 target_link_libraries(bench_train PRIVATE umv_rl benchmark::benchmark)
 target_compile_definitions(bench_train PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_train)
+
+# the DDS service end to end: command-to-state latency and state throughput (a program, not
+# Google Benchmark: it starts umv serve in its own process)
+add_executable(bench_dds bench_dds.cc)
+target_link_libraries(bench_dds PRIVATE umv_service fmt::fmt)
+target_compile_definitions(bench_dds PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             UMV_BINARY_PATH="$<TARGET_FILE:umv>")
+add_dependencies(bench_dds umv)
+umv_set_warnings(bench_dds)

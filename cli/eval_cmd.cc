@@ -39,9 +39,7 @@ void RunEval(const EvalOptions& o) {
     throw common::ConfigError(o.policy + ": names no stunt file; give --stunt FILE");
   const rl::StuntSpec stunt = rl::LoadStunt(stunt_file);
   // the task as the policy was trained on it
-  const rl::TaskConfig task =
-      policy.config_yaml.empty() ? rl::TaskConfig{}
-                                 : rl::ParseTrainConfig(policy.config_yaml, o.policy + " (its config)").task;
+  const rl::TaskConfig task = rl::PolicyTask(policy, o.policy);
   const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
   rl::EvalConfig config = o.config;
   config.randomize = !o.no_randomization;

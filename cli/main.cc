@@ -1,4 +1,5 @@
-// umv: the LineRides-CPU command line. Verbs: sim, params, guideline, export.
+// umv: the LineRides-CPU command line. Verbs: sim, params, guideline, train, eval, export,
+// serve, client, drive.
 // Exit codes: 0 success, 1 runtime failure (e.g. a simulation blow-up), 2 bad input
 // (unknown option, malformed or out-of-range file).
 #include <CLI/CLI.hpp>
@@ -20,6 +21,9 @@
 void AddExportCommand(CLI::App& app);  // export_cmd.cc
 void AddTrainCommand(CLI::App& app);   // train_cmd.cc
 void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
+void AddServeCommand(CLI::App& app);   // serve_cmd.cc
+void AddDriveCommand(CLI::App& app);   // drive_cmd.cc
+void AddClientCommand(CLI::App& app, int& exit_code);  // client_cmd.cc
 
 namespace {
 
@@ -233,6 +237,10 @@ int main(int argc, char** argv) {
   AddExportCommand(app);
   AddTrainCommand(app);
   AddEvalCommand(app);
+  AddServeCommand(app);
+  AddDriveCommand(app);
+  int client_code = kExitOk;
+  AddClientCommand(app, client_code);
 
   // one try for parsing and running: verbs with callbacks throw out of app.parse()
   try {
@@ -242,8 +250,10 @@ int main(int argc, char** argv) {
     if (*show_cmd) return ParamsShow(show_path);
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
-    if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval"))
+    if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval") ||
+        app.got_subcommand("serve") || app.got_subcommand("drive"))
       return kExitOk;  // done by their callbacks
+    if (app.got_subcommand("client")) return client_code;
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;

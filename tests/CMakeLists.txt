@@ -32,3 +32,12 @@ if(UMV_BUILD_BENCHMARKS)
   add_test(NAME bench_train_runs COMMAND bench_train)
   set_tests_properties(bench_train_runs PROPERTIES LABELS smoke TIMEOUT 300)
 endif()
+
+# DDS service suites: every tests/service_*_test.cc; they spawn `umv serve` and talk to it
+# over real DDS (loopback UDP, a domain per test)
+file(GLOB UMV_SERVICE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service_*_test.cc)
+foreach(src IN LISTS UMV_SERVICE_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  umv_add_test(${name} SOURCES ${src} LIBS umv_service TIMEOUT 240)
+  add_dependencies(${name} umv)
+endforeach()

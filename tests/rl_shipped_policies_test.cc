@@ -32,7 +32,7 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     ASSERT_FALSE(policy.stunt_file.empty());
     const StuntSpec stunt = LoadStunt(policy.stunt_file);
     EXPECT_EQ(stunt.name, policy.stunt);
-    const TaskConfig task = ParseTrainConfig(policy.config_yaml, path.string()).task;
+    const TaskConfig task = PolicyTask(policy, path.string());
     // 8 episodes of 3 stunts with randomization on, seeds not used in training: at least
     // 3/4 of the 24 stunts (a failure ends its episode, so fewer may be triggered)
     EvalConfig c;

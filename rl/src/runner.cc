@@ -93,6 +93,11 @@ std::string FormatTrainConfig(const TrainConfig& config) {
                               "comments; keys left out keep their defaults.\n");
 }
 
+TaskConfig PolicyTask(const Policy& policy, const std::string& path) {
+  return policy.config_yaml.empty() ? TaskConfig{}
+                                    : ParseTrainConfig(policy.config_yaml, path + " (its config)").task;
+}
+
 OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stunt_file,
                                const umv::UmvParams& params, const std::string& dir)
     : config_(config),

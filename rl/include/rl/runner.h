@@ -41,6 +41,9 @@ common::Fields TrainFields(TrainConfig& c);
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin);
 TrainConfig LoadTrainConfig(const std::string& path);
 std::string FormatTrainConfig(const TrainConfig& c);
+/// The task a policy was trained on (from its config; the defaults for a policy without
+/// one); `path` names the policy file in errors.
+TaskConfig PolicyTask(const Policy& policy, const std::string& path);
 
 /// One iteration's numbers, as logged.
 struct IterationLog {

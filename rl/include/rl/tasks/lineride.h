@@ -153,6 +153,8 @@ class LineRideEnv final : public Env {
   /// Raw reward terms of the last step, weighted, in RewardTerm order.
   const std::array<double, kNumRewardTerms>& last_terms() const { return terms_; }
   const std::vector<StuntEvent>& events() const { return events_; }
+  /// Forgets the events read so far (a long deployment keeps no history).
+  void ClearEvents() { events_.clear(); }
   /// Command tracking of the last step (zero after a stunt-mode step).
   const DrivingTracking& last_tracking() const { return tracking_; }
   Robot& robot() { return *robot_; }
