@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libode-dev libccd-dev libeigen3-dev          # physics (engine/) and linear algebra
   libfastrtps-dev libfastcdr-dev fastddsgen    # DDS service (service/, idl/)
+  cyclonedds-dev cyclonedds-tools              # another DDS implementation: the interop test
   libyaml-cpp-dev                              # parameter, stunt and config files
   libcli11-dev                                 # the umv command line
   nlohmann-json3-dev                           # JSON reports and logs

@@ -41,3 +41,21 @@ foreach(src IN LISTS UMV_SERVICE_TESTS)
   umv_add_test(${name} SOURCES ${src} LIBS umv_service TIMEOUT 240)
   add_dependencies(${name} umv)
 endforeach()
+
+# interoperability with another DDS implementation: a Cyclone DDS client (C, types from
+# idl/linerides.idl by Cyclone's idlc) reads states from umv serve and triggers a stunt
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  enable_language(C)
+  idlc_generate(TARGET linerides_cyclone_idl FILES ${PROJECT_SOURCE_DIR}/idl/linerides.idl)
+  add_executable(cyclone_client interop/cyclone_client.c)
+  target_link_libraries(cyclone_client PRIVATE linerides_cyclone_idl CycloneDDS::ddsc)
+  add_test(NAME service_interop_cyclone
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_interop.sh $<TARGET_FILE:umv>
+                   $<TARGET_FILE:cyclone_client>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(service_interop_cyclone PROPERTIES LABELS unit TIMEOUT 90)
+else()
+  message(STATUS "Cyclone DDS not found: the DDS interoperability test is left out "
+                 "(scripts/setup.sh installs cyclonedds-dev)")
+endif()
