@@ -42,6 +42,13 @@ foreach(src IN LISTS UMV_SERVICE_TESTS)
   add_dependencies(${name} umv)
 endforeach()
 
+# umv drive in a pseudo-terminal against umv serve: keys change the command, a key triggers
+# the stunt, the status line shows its result
+add_test(NAME umv_drive_pty COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/drive_pty_test.py
+                                    $<TARGET_FILE:umv>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(umv_drive_pty PROPERTIES LABELS unit TIMEOUT 90)
+
 # interoperability with another DDS implementation: a Cyclone DDS client (C, types from
 # idl/linerides.idl by Cyclone's idlc) reads states from umv serve and triggers a stunt
 find_package(CycloneDDS QUIET)
