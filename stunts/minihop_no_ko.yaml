@@ -4,8 +4,8 @@ name: MiniHopNoKO
 description: the MiniHop guideline without the pitch key orientation (ablation)
 guideline:
   type: hermite
-  points:   [[0, 0, 0], [0.3, 0, 0.02], [0.55, 0, 0.6], [0.85, 0, 0.05], [1.25, 0, 0]]
-  tangents: [[0.3, 0, 0], [0.2, 0, 0.6], [0.3, 0, 0], [0.3, 0, -0.5], [0.4, 0, 0]]
+  points:   [[0, 0, 0], [0.3, 0, 0.02], [0.55, 0, 0.5], [0.85, 0, 0.05], [1.25, 0, 0]]
+  tangents: [[0.3, 0, 0], [0.2, 0, 0.5], [0.3, 0, 0], [0.3, 0, -0.42], [0.4, 0, 0]]
   samples: 1000
 waypoints: 16
 margin: 0.30

@@ -251,12 +251,12 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
     EXPECT_FALSE(DescribeStunt(s).empty());
   }
 
-  // MiniHop: drawn 0.6 m high (a 0.3 m hop within the 0.3 m margin), lands near x = 0.85,
+  // MiniHop: drawn 0.5 m high (a 0.25-0.3 m hop within the 0.3 m margin), lands near x = 0.85,
   // pitch +17 before landing (waypoint 11)
   const StuntSpec mini = LoadStunt("stunts/minihop.yaml");
   EXPECT_EQ(mini.name, "MiniHop");
   EXPECT_EQ(mini.waypoints.size(), 16u);
-  EXPECT_NEAR(MaxZ(mini), 0.6, 1e-3);
+  EXPECT_NEAR(MaxZ(mini), 0.5, 1e-3);
   ASSERT_EQ(mini.key_orientations.size(), 1u);
   const KeyOrientation& ko = mini.key_orientations[0];
   EXPECT_EQ(ko.kind, KeyOrientationKind::kPosition);
@@ -268,8 +268,8 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
   EXPECT_LT(at.z(), 0.35);
   EXPECT_GT(at.x(), 0.55);
   EXPECT_LT(at.x(), 0.85);
-  // no waypoint near the top is within the margin of a 0.2 m bump below it
-  EXPECT_GT((mini.waypoints[7].p - Vec3(mini.waypoints[7].p.x(), 0, 0.2)).norm(), mini.margin);
+  // the top waypoint is not within the margin of a 0.15 m bump below it
+  EXPECT_GT((mini.waypoints[7].p - Vec3(mini.waypoints[7].p.x(), 0, 0.15)).norm(), mini.margin);
 
   // the ablation: the same waypoints, no key orientation
   const StuntSpec no_ko = LoadStunt("stunts/minihop_no_ko.yaml");
@@ -334,7 +334,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   const umv_test::UmvRun r = umv_test::RunUmv(args);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (16 waypoints, 2.088 m, 1 key orientations)\n"),
+  EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (16 waypoints, 1.885 m, 1 key orientations)\n"),
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 3.045 m, 5 key orientations)\n"),

@@ -82,6 +82,8 @@ task:
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
   curriculum:
     height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
+    margin_start: 1                      # [-] margin factor at the start, back to 1 at the end
+    threshold_start: 1                   # [-] key-orientation threshold factor at the start
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window
@@ -111,7 +113,7 @@ ppo:
 
 runner:
   num_envs: 256                          # [-] parallel environments
-  iterations: 4000                       # [-] iterations of the run
+  iterations: 3000                       # [-] iterations of the run
   threads: 1                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
