@@ -34,8 +34,7 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
   env.Reset(seed);
   Rng rng(DeriveSeed(seed, 0xE7A1));
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
-  MatF x(Obs::kSize, 1), action;
+  EnvActor actor;
   EpisodeOutcome out;
   double next_trigger = rng.Uniform(task.episode.switch_s.min, task.episode.switch_s.max);
   double end_time = config.max_episode_s;
@@ -46,11 +45,9 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
       env.TriggerStunt();
       ++out.attempts;
     }
-    env.Observe(obs, priv);
-    x = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1);
-    policy.Act(x, action);
+    const std::span<const float> action = actor.Act(policy, env);
     const Mode before = env.mode();
-    const EnvStep s = env.Step(std::span<const float>(action.data(), 4));
+    const EnvStep s = env.Step(action);
     if (s.terminated) break;
     if (before == Mode::kStunt && env.mode() == Mode::kDriving) {
       // a stunt ended well: drive a new interval, and after the last one, once more
@@ -85,8 +82,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   options.randomize = config.randomize;
   LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
   env.Reset(seed);
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
-  MatF x(Obs::kSize, 1), action;
+  EnvActor actor;
   DrivingOutcome out;
   out.legs.assign(sequence.size(), {0.0, 0.0, 0.0, 0.0});
   const double dt = env.robot().policy_dt();
@@ -95,10 +91,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
     env.SetCommand(DrivingCommand{leg.speed, leg.yaw_rate, leg.posture});
     const int steps = static_cast<int>(std::lround(leg.seconds / dt));
     for (int i = 0; i < steps; ++i) {
-      env.Observe(obs, priv);
-      x = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1);
-      policy.Act(x, action);
-      if (env.Step(std::span<const float>(action.data(), 4)).terminated) {
+      if (env.Step(actor.Act(policy, env)).terminated) {
         out.fell = true;
         break;
       }

@@ -531,6 +531,18 @@ class StuntReader {
 
 }  // namespace
 
+namespace {
+
+// moves j forward (from 1) until arc[j - 1] <= d <= arc[j] and returns d's fraction of that
+// sample interval, for the callers' walks along increasing arc lengths
+double AdvanceToArc(const DenseCurve& c, double d, std::size_t& j) {
+  while (j + 1 < c.arc.size() && c.arc[j] < d) ++j;
+  const double seg = c.arc[j] - c.arc[j - 1];
+  return seg > 0.0 ? std::clamp((d - c.arc[j - 1]) / seg, 0.0, 1.0) : 1.0;
+}
+
+}  // namespace
+
 Vec3 HermitePoint(const Vec3& x0, const Vec3& m0, const Vec3& x1, const Vec3& m1, double u) {
   const double u2 = u * u, u3 = u2 * u;
   return (2 * u3 - 3 * u2 + 1) * x0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * x1 +
@@ -575,12 +587,10 @@ std::vector<Waypoint> ResampleByArcLength(const DenseCurve& curve, int n) {
   const double length = curve.length();
   std::vector<Waypoint> out;
   out.reserve(static_cast<std::size_t>(n));
-  std::size_t j = 1;  // arc[j - 1] < d <= arc[j]
+  std::size_t j = 1;
   for (int i = 1; i < n; ++i) {
     const double d = length * i / n;
-    while (j + 1 < curve.arc.size() && curve.arc[j] < d) ++j;
-    const double seg = curve.arc[j] - curve.arc[j - 1];
-    const double f = seg > 0.0 ? std::clamp((d - curve.arc[j - 1]) / seg, 0.0, 1.0) : 1.0;
+    const double f = AdvanceToArc(curve, d, j);
     out.push_back({curve.points[j - 1] + f * (curve.points[j] - curve.points[j - 1]), d});
   }
   out.push_back({curve.points.back(), length});
@@ -642,11 +652,9 @@ StuntSpec ScaleStuntHeight(const StuntSpec& stunt, double scale) {
     throw std::invalid_argument("ScaleStuntHeight: stunt '" + stunt.name + "' has no dense curve");
   for (Vec3& p : out.dense.points) p.z() *= scale;
   out.dense.arc = PolylineCurve(out.dense.points).arc;
-  std::size_t j = 1;  // arc[j - 1] <= d <= arc[j] on the original curve
+  std::size_t j = 1;  // on the original curve
   for (Waypoint& w : out.waypoints) {
-    while (j + 1 < c.arc.size() && c.arc[j] < w.d) ++j;
-    const double seg = c.arc[j] - c.arc[j - 1];
-    const double f = seg > 0.0 ? std::clamp((w.d - c.arc[j - 1]) / seg, 0.0, 1.0) : 1.0;
+    const double f = AdvanceToArc(c, w.d, j);
     const DenseCurve& n = out.dense;
     w.p = n.points[j - 1] + f * (n.points[j] - n.points[j - 1]);
     w.d = n.arc[j - 1] + f * (n.arc[j] - n.arc[j - 1]);

@@ -113,7 +113,6 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
   command_.rho_lower(start.posture[1]);
   env_->SetCommand(start);
   env_->Reset(rl::DeriveSeed(config_.seed, 0));
-  obs_.resize(rl::Obs::kSize, 1);
 }
 
 std::optional<std::string> Deployment::Drive(const linerides::DriveCommand& c) {
@@ -224,11 +223,8 @@ void Deployment::ResetRobot() {
 
 StepOutput Deployment::Step() {
   // the active policy on the current observation
-  std::array<float, rl::Obs::kSize> obs{};
-  std::array<float, rl::PrivilegedObs::kSize> privileged{};
-  env_->Observe(obs, privileged);
-  obs_ = Eigen::Map<const rl::MatF>(obs.data(), rl::Obs::kSize, 1);
-  policies_[static_cast<std::size_t>(active_)].policy.Act(obs_, action_);
+  const std::span<const float> action =
+      actor_.Act(policies_[static_cast<std::size_t>(active_)].policy, *env_);
   if (pending_push_ != 0.0) {
     env_->robot().Kick(Eigen::Vector3d(0.0, pending_push_, pending_push_));
     pending_push_ = 0.0;
@@ -237,7 +233,7 @@ StepOutput Deployment::Step() {
   rl::EnvStep s;
   bool bad_action = false;
   try {
-    s = env_->Step(std::span<const float>(action_.data(), 4));
+    s = env_->Step(action);
   } catch (const std::invalid_argument&) {
     bad_action = true;  // a non-finite action: the state had already gone bad
     s.terminated = true;

@@ -4,9 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "common/fields.h"
+#include "rl/env.h"
 #include "rl/nn.h"
 
 namespace rl {
@@ -28,6 +31,18 @@ struct Policy {
   void Act(const MatF& obs, MatF& actions) const;
   int num_obs() const { return actor.num_inputs(); }
   int num_actions() const { return actor.num_outputs(); }
+};
+
+/// Runs a policy on an environment's current observation, keeping the observation and
+/// action buffers from call to call (evaluation loops and the DDS service).
+class EnvActor {
+ public:
+  /// The policy's deterministic action for `env`'s observation; valid until the next call.
+  std::span<const float> Act(const Policy& policy, const Env& env);
+
+ private:
+  std::vector<float> obs_, privileged_;
+  MatF x_, action_;
 };
 
 /// Current format version written by SavePolicy.

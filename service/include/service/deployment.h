@@ -102,7 +102,7 @@ class Deployment {
   double dt_ = 0.02;
   std::uint32_t episode_ = 0;
   double pending_push_ = 0.0;
-  rl::MatF obs_, action_;
+  rl::EnvActor actor_;  // observation and action buffers
 };
 
 /// Lowercase ASCII copy.
