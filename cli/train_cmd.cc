@@ -25,7 +25,7 @@ std::atomic<bool> g_stop_requested{false};
 extern "C" void RequestStop(int) { g_stop_requested = true; }
 
 struct TrainOptions {
-  std::string stunt, out, config = "configs/train.yaml", params, resume;
+  std::string stunt, out, config = "configs/train.yaml", params, resume, init_from;
   int envs = 0, iterations = 0, seed = -1, threads = 0, checkpoint_every = 0;
   double time_budget = -1.0;
   bool driving_only = false;
@@ -46,6 +46,9 @@ void RunTrain(const TrainOptions& o) {
   if (!resuming && (o.stunt.empty() || o.out.empty()))
     throw common::ConfigError("umv train: give --stunt FILE and --out DIR (or --resume DIR)");
   const std::string dir = resuming ? o.resume : o.out;
+  if (resuming && !o.init_from.empty())
+    throw common::ConfigError("umv train: --init-from starts a new run; a resumed run (--resume " +
+                              o.resume + ") already has its networks");
   if (resuming && (o.seed >= 0 || o.envs > 0 || o.driving_only))
     throw common::ConfigError("umv train --resume " + dir +
                               ": --seed, --envs and --driving-only are the run's own (see " + dir +
@@ -88,7 +91,11 @@ void RunTrain(const TrainOptions& o) {
     fmt::print("resumed {} at iteration {} ({} env steps)\n", dir, runner.iteration(),
                runner.env_steps());
   } else {
-    nlohmann::json run = {{"stunt", stunt}, {"params", params_file}};
+    if (!o.init_from.empty()) {
+      runner.InitFrom(o.init_from + "/checkpoint.bin");
+      fmt::print("networks and normalizers from {}/checkpoint.bin\n", o.init_from);
+    }
+    nlohmann::json run = {{"stunt", stunt}, {"params", params_file}, {"init_from", o.init_from}};
     common::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
   }
   fmt::print("training {} on {} envs, {} threads, {} iterations of {} steps; log {}/log.jsonl\n",
@@ -144,6 +151,10 @@ void AddTrainCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "run directory to create (config, log, checkpoint, policy)");
   cmd->add_option("--resume", o->resume, "continue the run in this directory, bit for bit")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--init-from", o->init_from,
+                  "start the networks from this run directory's checkpoint (same network sizes); "
+                  "fine-tuning, or a stunt from a driving-only run")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--config", o->config, "training configuration (task, ppo, runner)")
       ->check(CLI::ExistingFile)

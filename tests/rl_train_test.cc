@@ -223,6 +223,48 @@ TEST(TrainTest, BadCheckpointsAreNamed) {
   }
 }
 
+TEST(TrainTest, InitFromTakesTheNetworksAndStartsTheRestAfresh) {
+  // a driving-only source run: x_stunt never varies there
+  TrainConfig src = SmallConfig(4, 2);
+  src.runner.driving_only = true;
+  const fs::path src_dir = FreshDir("init_source");
+  OnPolicyRunner source(src, "stunts/minihop.yaml", umv::UmvParams{}, src_dir.string());
+  source.Learn();
+  const auto& sm = source.ppo().model();
+  ASSERT_LT(sm.actor_normalizer.var()(Obs::kStuntPos), 1e-12);
+
+  TrainConfig c = SmallConfig(7, 3);
+  c.ppo.learning_rate = 3e-4;
+  OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("init_target").string());
+  r.InitFrom((src_dir / "checkpoint.bin").string());
+  EXPECT_TRUE(Weights(r) == Weights(source));
+  const auto& m = r.ppo().model();
+  EXPECT_EQ(r.iteration(), 0);
+  EXPECT_EQ(r.env_steps(), 0);
+  EXPECT_EQ(r.ppo().learning_rate(), 3e-4);          // the new run's, not the adapted one
+  EXPECT_EQ(r.ppo().actor_optimizer().steps(), 0);    // a fresh optimizer
+  EXPECT_DOUBLE_EQ(r.curriculum_level(), 0.5);        // the new run's curriculum start
+  // normalizers carried over; the never-varied x_stunt entries start at unit variance
+  EXPECT_EQ(m.actor_normalizer.count(), sm.actor_normalizer.count());
+  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kJointPos), sm.actor_normalizer.mean()(Obs::kJointPos));
+  EXPECT_EQ(m.actor_normalizer.var()(Obs::kJointVel), sm.actor_normalizer.var()(Obs::kJointVel));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.actor_normalizer.var()(Obs::kStuntPos + i), 1.0);
+  r.Learn();
+  EXPECT_EQ(r.iteration(), 3);
+
+  // another network size is refused, naming the checkpoint
+  TrainConfig other = SmallConfig(1, 1);
+  other.ppo.actor_hidden = {16};
+  OnPolicyRunner o(other, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("init_other").string());
+  try {
+    o.InitFrom((src_dir / "checkpoint.bin").string());
+    ADD_FAILURE() << "networks of another size were taken";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit this configuration"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TrainTest, NonFiniteWeightsStopTrainingWithoutAPoisonedCheckpoint) {
   const fs::path dir = FreshDir("nan");
   OnPolicyRunner r(SmallConfig(2, 3), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());

@@ -23,6 +23,12 @@ void AddRandom(Fields& f, const std::string& key, RandomRange& r, double lo, dou
 
 Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   Fields f;
+  f.push_back({prefix + "method", &c.method, 0, 0, "-", "lineride, or wasabi for the time-indexed baseline"});
+  const std::string b = prefix + "wasabi.";
+  f.push_back({b + "interval_s", &c.wasabi.interval_s, 0.005, 10.0, "s", "baseline: time between reference waypoints"});
+  f.push_back({b + "tracking", &c.wasabi.tracking, 0.0, 1e6, "1/s", "baseline: exp(-|x - r(t)|^2 / sigma^2)"});
+  f.push_back({b + "tracking_sigma", &c.wasabi.tracking_sigma, 0.001, 10.0, "m", "baseline: tracking reward width"});
+  f.push_back({b + "hold_s", &c.wasabi.hold_s, 0.0, 60.0, "s", "baseline: the reference waits at its end this long"});
   const std::string e = prefix + "episode.";
   f.push_back({e + "length_s", &c.episode.length_s, 0.1, 3600.0, "s", "episode length"});
   AddRange(f, e + "switch_s", c.episode.switch_s, 0.0, 600.0, "s",
@@ -102,6 +108,9 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
   TaskConfig c = config;
   const Fields fields = TaskFields(c);
   common::CheckFieldRanges(fields, origin);
+  if (c.method != "lineride" && c.method != "wasabi")
+    throw common::ConfigError(origin + ": task.method: expected lineride or wasabi, got \"" +
+                              c.method + "\"");
   // every range's lower end must not exceed its upper end
   for (std::size_t i = 0; i + 1 < fields.size(); ++i) {
     const Field& lo = fields[i];

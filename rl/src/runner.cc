@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -269,7 +270,11 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   last_checkpoint_ = iteration_;
 }
 
-void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
+void OnPolicyRunner::LoadCheckpoint(const std::string& path) { ReadCheckpoint(path, false); }
+
+void OnPolicyRunner::InitFrom(const std::string& path) { ReadCheckpoint(path, true); }
+
+void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only) {
   const std::string data =
       common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?");
   try {
@@ -290,8 +295,8 @@ void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
     BinaryReader p(payload);
     p.GetString();  // the config: the run directory's config.yaml is the one used
     p.GetString();
-    iteration_ = p.Get<int>();
-    env_steps_ = p.Get<std::int64_t>();
+    const int iteration = p.Get<int>();
+    const std::int64_t env_steps = p.Get<std::int64_t>();
     ActorCritic& m = ppo_->model();
     GetParams(p, m.actor.params(), "the checkpoint's actor");
     GetParams(p, m.critic.params(), "the checkpoint's critic");
@@ -299,6 +304,20 @@ void OnPolicyRunner::LoadCheckpoint(const std::string& path) {
               "the checkpoint's action std");
     GetNormalizer(p, m.actor_normalizer);
     GetNormalizer(p, m.critic_normalizer);
+    if (networks_only) {
+      // a new run: optimizer, schedule, curriculum and environments start afresh. An
+      // observation the other run never varied (x_stunt of a driving-only run) starts at unit
+      // variance, not at 1/eps. (Capping the normalizers' counts to let them adapt faster
+      // broke a trained LargeHop policy: the first rollout, all environments fresh from reset
+      // in driving mode, then dominates the statistics.)
+      for (Normalizer* n : {&m.actor_normalizer, &m.critic_normalizer}) {
+        const Eigen::VectorXd var = (n->var().array() < 1e-12).select(1.0, n->var());
+        n->Set(n->mean(), var, n->count());
+      }
+      return;
+    }
+    iteration_ = iteration;
+    env_steps_ = env_steps;
     GetAdam(p, ppo_->actor_optimizer());
     GetAdam(p, ppo_->critic_optimizer());
     GetAdam(p, ppo_->std_optimizer());

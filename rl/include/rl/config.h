@@ -97,7 +97,21 @@ struct CurriculumConfig {
   int window = 200;           ///< triggered stunts per window [-]
 };
 
+/// The WASABI-style baseline's side of the task (rl/wasabi.h; DESIGN.md "WASABI-style
+/// baseline"): the stunt's waypoints become a time-indexed reference, one every interval_s
+/// after the trigger; stunt mode rewards tracking it and ends a training episode when the
+/// base is farther than the stunt's margin from it.
+struct BaselineTaskConfig {
+  double interval_s = 0.1;       ///< time between consecutive reference waypoints [s]
+  double tracking = 10.0;        ///< times exp(-|x - r(t)|^2 / sigma^2), per second
+  double tracking_sigma = 0.15;  ///< [m]
+  double hold_s = 0.5;           ///< the reference waits at its last point this long [s]
+};
+
 struct TaskConfig {
+  /// "lineride" (the paper's method) or "wasabi" (the time-indexed baseline).
+  std::string method = "lineride";
+  BaselineTaskConfig wasabi;
   EpisodeConfig episode;
   CommandConfig commands;
   RewardConfig rewards;
@@ -113,6 +127,8 @@ common::Fields TaskFields(TaskConfig& c, const std::string& prefix = "task.");
 TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin);
 /// The YAML text of a config, as a `task:` section.
 std::string FormatTaskConfig(const TaskConfig& c);
+/// True for the WASABI-style baseline (method "wasabi").
+inline bool IsBaseline(const TaskConfig& c) { return c.method == "wasabi"; }
 /// Checks ranges and relations (min <= max); throws ConfigError naming `origin`.
 void ValidateTaskConfig(const TaskConfig& c, const std::string& origin);
 

@@ -79,6 +79,11 @@ class OnPolicyRunner {
 
   void SaveCheckpoint(const std::string& path) const;
   void LoadCheckpoint(const std::string& path);
+  /// Starts this new run from the networks, action std and normalizers of another run's
+  /// checkpoint (fine-tuning, or a stunt from a driving policy); the iteration count,
+  /// optimizer, learning rate, curriculum and environments start afresh. The networks'
+  /// sizes must match.
+  void InitFrom(const std::string& checkpoint_path);
   Policy ExportPolicy() const;
 
   int iteration() const { return iteration_; }
@@ -106,6 +111,7 @@ class OnPolicyRunner {
   double level_ = 1.0;
   int window_triggered_ = 0, window_succeeded_ = 0;
   void UpdateCurriculum(const IterationLog& log);
+  void ReadCheckpoint(const std::string& path, bool networks_only);
 };
 
 }  // namespace rl
