@@ -25,7 +25,8 @@ std::atomic<bool> g_stop_requested{false};
 extern "C" void RequestStop(int) { g_stop_requested = true; }
 
 struct TrainOptions {
-  std::string stunt, out, config = "configs/train.yaml", params, resume, init_from;
+  std::string stunt, out, config = "configs/train.yaml", params, resume, init_from, baseline;
+  double interval = 0.0;
   int envs = 0, iterations = 0, seed = -1, threads = 0, checkpoint_every = 0;
   double time_budget = -1.0;
   bool driving_only = false;
@@ -49,6 +50,11 @@ void RunTrain(const TrainOptions& o) {
   if (resuming && !o.init_from.empty())
     throw common::ConfigError("umv train: --init-from starts a new run; a resumed run (--resume " +
                               o.resume + ") already has its networks");
+  if (resuming && (!o.baseline.empty() || o.interval > 0.0))
+    throw common::ConfigError("umv train --resume " + o.resume +
+                              ": the method is the run's own; do not give --baseline or --interval");
+  if (o.interval > 0.0 && o.baseline.empty())
+    throw common::ConfigError("umv train: --interval is the baseline's; add --baseline wasabi");
   if (resuming && (o.seed >= 0 || o.envs > 0 || o.driving_only))
     throw common::ConfigError("umv train --resume " + dir +
                               ": --seed, --envs and --driving-only are the run's own (see " + dir +
@@ -83,6 +89,10 @@ void RunTrain(const TrainOptions& o) {
   if (o.checkpoint_every > 0) r.checkpoint_every = o.checkpoint_every;
   if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
   if (o.driving_only) r.driving_only = true;
+  if (!o.baseline.empty()) {
+    config.task.method = o.baseline;
+    if (o.interval > 0.0) config.task.wasabi.interval_s = o.interval;
+  }
   const umv::UmvParams params = umv::LoadParamsOrDefaults(params_file);
 
   rl::OnPolicyRunner runner(config, stunt, params, dir);
@@ -173,5 +183,13 @@ void AddTrainCommand(CLI::App& app) {
                   "override runner.time_budget_s: stop with a checkpoint after this many seconds")
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_flag("--driving-only", o->driving_only, "never trigger the stunt (driving mode only)");
+  cmd->add_option("--baseline", o->baseline,
+                  "train the WASABI-style time-indexed baseline instead of LineRides "
+                  "(sets task.method)")
+      ->check(CLI::IsMember({"wasabi"}));
+  cmd->add_option("--interval", o->interval,
+                  "with --baseline: seconds between reference waypoints (task.wasabi.interval_s; "
+                  "sets the average speed)")
+      ->check(CLI::Range(0.005, 10.0));
   cmd->callback([o] { RunTrain(*o); });
 }

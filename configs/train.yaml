@@ -1,6 +1,12 @@
 # LineRides-CPU training configuration (umv train). Units in the comments; keys left out keep their defaults.
 
 task:
+  method: "lineride"                     # [-] lineride, or wasabi for the time-indexed baseline
+  wasabi:
+    interval_s: 0.1                      # [s] baseline: time between reference waypoints
+    tracking: 10                         # [1/s] baseline: exp(-|x - r(t)|^2 / sigma^2)
+    tracking_sigma: 0.15                 # [m] baseline: tracking reward width
+    hold_s: 0.5                          # [s] baseline: the reference waits at its end this long
   episode:
     length_s: 20                         # [s] episode length
     switch_s:
@@ -110,6 +116,14 @@ ppo:
   clipped_value_loss: true               # [-] clip the value loss
   normalize_advantages: true             # [-] normalize advantages per rollout
   normalize_observations: true           # [-] empirical observation normalization
+
+wasabi:
+  style: 3                               # [1/s] baseline: style reward weight (normalized critic output)
+  critic_hidden: [128, 128]              # [-] baseline: Wasserstein critic hidden layers (ELU)
+  learning_rate: 0.0005                  # [-] baseline: critic learning rate
+  gradient_penalty: 5                    # [-] baseline: gradient penalty weight on reference samples
+  epochs: 4                              # [-] baseline: critic steps per iteration
+  batch: 1024                            # [-] baseline: policy transitions per critic step, at most
 
 runner:
   num_envs: 256                          # [-] parallel environments

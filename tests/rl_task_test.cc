@@ -331,6 +331,107 @@ TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
   EXPECT_EQ(RewardTermNames().size(), static_cast<std::size_t>(kNumRewardTerms));
 }
 
+TaskConfig BaselineTask(double interval_s) {
+  TaskConfig c;
+  c.method = "wasabi";
+  c.wasabi.interval_s = interval_s;
+  c.episode.initial_speed = {0.0, 0.0};
+  return c;
+}
+
+TEST(BaselineEnvTest, TracksTheTimeIndexedTargetAndEndsOffIt) {
+  // waypoints 1 m apart, one every 0.5 s: the target moves at 2 m/s; a robot that stays
+  // put is 0.3 m behind after 0.15 s
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  o.record_events = true;
+  const TaskConfig c = BaselineTask(0.5);
+  auto env = MakeEnv(o, c);
+  env->Reset(5);
+  EXPECT_EQ(env->num_obs(), 26);
+  EXPECT_EQ(env->num_style(), StyleState::kTransition);
+  ASSERT_NE(env->reference(), nullptr);
+  EXPECT_NEAR(env->reference()->speed(), 2.0, 1e-12);
+  EXPECT_NEAR(env->reference()->duration(), 1.5, 1e-12);
+  std::vector<float> style(StyleState::kTransition);
+  const std::vector<float> hold = {0.0f, 0.0f, 0.0f, 0.0f};
+  (void)env->Step(hold);
+  EXPECT_FALSE(env->StyleTransition(style));  // driving mode makes none
+  ASSERT_TRUE(env->TriggerStunt());
+  (void)env->Step(hold);
+  // the tracking term from the base's own position: 10 exp(-|x - r(0.02)|^2 / 0.15^2) dt
+  const Vec3 x = env->StuntPosition();
+  const double err = (x - Vec3(0.04, 0, 0)).norm();
+  EXPECT_NEAR(env->last_terms()[kReferenceTrackingTerm], 10.0 * std::exp(-err * err / 0.0225) * kDt, 1e-9);
+  EXPECT_EQ(env->last_terms()[kLineTerm], 0.0);  // LineRides' line reward is not the baseline's
+  std::vector<float> obs(26), priv(PrivilegedObs::kSize);
+  env->Observe(obs, priv);
+  EXPECT_NEAR(obs[Obs::kPhase], kDt / 1.5, 1e-6);
+  EXPECT_NEAR(priv[PrivilegedObs::kGoal], 0.04 - x.x(), 1e-6);  // r(t) - x_stunt
+  // the transition starts at the trigger state (rise 0) and ends at this one
+  ASSERT_TRUE(env->StyleTransition(style));
+  EXPECT_EQ(style[9], 0.0f);
+  EXPECT_NEAR(style[StyleState::kSize + 9], x.z(), 1e-6);
+  EXPECT_NEAR(style[StyleState::kSize + 8], -1.0f, 0.05f);  // upright: gravity along -z
+  // left behind: off the reference within a few steps of 0.15 s
+  bool ended = false;
+  while (!ended && env->time() < 1.0) ended = env->Step(hold).terminated;
+  ASSERT_TRUE(ended);
+  const StuntEvent& e = env->events().back();
+  EXPECT_EQ(e.type, StuntEvent::Type::kFailed);
+  EXPECT_EQ(e.failure, StuntFailure::kOffReference);
+  EXPECT_GT(e.time - 0.02, 0.13);
+  EXPECT_LT(e.time - 0.02, 0.25);
+  EXPECT_FALSE(env->StyleTransition(style));  // an ended episode makes none
+}
+
+TEST(BaselineEnvTest, AFailedAttemptFollowsTheReferenceToItsEndPlusTheHold) {
+  // two waypoints within the margin of the trigger point, the first with a 90 degree pitch
+  // key: the tracker fails at once, yet stunt mode lasts 2 x 0.2 s + hold 0.31 s, and the
+  // stunt ends back in driving mode without a second result
+  StuntSpec spec;
+  spec.name = "Short";
+  spec.margin = 0.3;
+  spec.waypoints = {{Vec3(0.2, 0, 0), 0.2}, {Vec3(0.25, 0, 0), 0.25}};
+  spec.dense = PolylineCurve({Vec3::Zero(), Vec3(0.2, 0, 0), Vec3(0.25, 0, 0)});
+  KeyOrientation k;
+  k.waypoint = 0;
+  k.q = Pitch(90);
+  k.threshold = 10 * kDeg;
+  spec.key_orientations.push_back(k);
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  o.record_events = true;
+  TaskConfig c = BaselineTask(0.2);
+  c.wasabi.hold_s = 0.31;
+  LineRideEnv env(std::make_unique<UmvRobot>(umv::UmvParams{}),
+                  std::make_shared<const StuntSpec>(spec), c, o);
+  env.Reset(5);
+  ASSERT_TRUE(env.TriggerStunt());
+  const std::vector<float> hold = {0.0f, 0.0f, 0.0f, 0.0f};
+  ASSERT_FALSE(env.Step(hold).done());
+  ASSERT_EQ(env.events().back().type, StuntEvent::Type::kFailed);
+  EXPECT_EQ(env.events().back().failure, StuntFailure::kKeyOrientation);
+  EXPECT_EQ(env.mode(), Mode::kStunt);  // still following the reference
+  int steps = 1;
+  while (env.mode() == Mode::kStunt && steps < 100) {
+    ASSERT_FALSE(env.Step(hold).done()) << "at " << env.time();
+    ++steps;
+  }
+  EXPECT_EQ(steps, 36);  // the first step past 0.71 s
+  EXPECT_EQ(env.mode(), Mode::kDriving);
+  int results = 0;
+  for (const StuntEvent& e : env.events())
+    results += e.type == StuntEvent::Type::kFailed || e.type == StuntEvent::Type::kSucceeded;
+  EXPECT_EQ(results, 1);
+  EXPECT_EQ(env.episode().stunts_triggered, 1);
+  EXPECT_EQ(env.episode().stunts_succeeded, 0);
+}
+
 TEST(LineRideEnvTest, RandomizationStaysInsideAndCoversItsRanges) {
   LineRideOptions o;
   auto env = MakeEnv(o);

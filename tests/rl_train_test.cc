@@ -121,6 +121,47 @@ TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
   EXPECT_EQ(iterations_logged(full_dir), kTotal);
 }
 
+TEST(TrainTest, TheBaselineResumesBitForBitCriticIncluded) {
+  constexpr int kTotal = 4, kStopAt = 2;
+  TrainConfig c = SmallConfig(6, kTotal);
+  c.task.method = "wasabi";
+  c.task.wasabi.interval_s = 0.08;
+  c.wasabi.critic_hidden = {16, 16};
+  c.task.episode.initial_speed = {1.0, 1.5};
+  OnPolicyRunner full(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("wasabi_full").string());
+  ASSERT_NE(full.critic(), nullptr);
+  double style_seen = 0.0;
+  full.Learn(nullptr, [&](const IterationLog& it) { style_seen += std::abs(it.style_reward); });
+  EXPECT_GT(style_seen, 0.0);  // stunt-mode steps got a style reward
+  const fs::path dir = FreshDir("wasabi_resumed");
+  {
+    OnPolicyRunner first(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+    std::atomic<bool> stop{false};
+    first.Learn(&stop, [&](const IterationLog& it) {
+      if (it.iteration == kStopAt) stop = true;
+    });
+  }
+  OnPolicyRunner second(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+  second.Resume();
+  second.Learn();
+  EXPECT_TRUE(Weights(second) == Weights(full));
+  const auto critic_params = [](const OnPolicyRunner& r) {
+    return std::vector<float>(r.critic()->mlp().params().begin(), r.critic()->mlp().params().end());
+  };
+  EXPECT_TRUE(critic_params(second) == critic_params(full));
+  // a LineRides run cannot resume a baseline checkpoint
+  TrainConfig lineride = SmallConfig(6, kTotal);
+  OnPolicyRunner other(lineride, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("wasabi_other").string());
+  try {
+    other.LoadCheckpoint((dir / "checkpoint.bin").string());
+    ADD_FAILURE() << "a baseline checkpoint loaded into a LineRides run";
+  } catch (const common::ConfigError& e) {
+    // (the baseline's actor has a 26th input, so the sizes differ first)
+    EXPECT_NE(std::string(e.what()).find("does not fit this configuration"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
   TrainConfig c = SmallConfig(5, 6);
   c.task.curriculum.height_start = 0.4;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr std::uint32_t kCheckpointVersion = 3;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -62,6 +63,13 @@ common::Fields TrainFields(TrainConfig& c) {
   common::Fields f = TaskFields(c.task, "task.");
   const common::Fields ppo = PpoFields(c.ppo, "ppo.");
   f.insert(f.end(), ppo.begin(), ppo.end());
+  auto& w = c.wasabi;
+  f.push_back({"wasabi.style", &w.style, 0.0, 1e6, "1/s", "baseline: style reward weight (normalized critic output)"});
+  f.push_back({"wasabi.critic_hidden", &w.critic_hidden, 1, 4096, "-", "baseline: Wasserstein critic hidden layers (ELU)"});
+  f.push_back({"wasabi.learning_rate", &w.learning_rate, 1e-8, 1.0, "-", "baseline: critic learning rate"});
+  f.push_back({"wasabi.gradient_penalty", &w.gradient_penalty, 0.0, 1e6, "-", "baseline: gradient penalty weight on reference samples"});
+  f.push_back({"wasabi.epochs", &w.epochs, 1, 1000, "-", "baseline: critic steps per iteration"});
+  f.push_back({"wasabi.batch", &w.batch, 1, 1000000, "-", "baseline: policy transitions per critic step, at most"});
   auto& r = c.runner;
   f.push_back({"runner.num_envs", &r.num_envs, 1, 65536, "-", "parallel environments"});
   f.push_back({"runner.iterations", &r.iterations, 1, 10000000, "-", "iterations of the run"});
@@ -123,6 +131,15 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
   level_ = config_.task.curriculum.height_start;
   envs_->SetDifficulty(level_);
+  if (IsBaseline(config_.task)) {
+    policy_dt_ = static_cast<const LineRideEnv&>(envs_->env(0)).robot().policy_dt();
+    critic_rng_.Seed(DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xC7));
+    critic_ = std::make_unique<WassersteinCritic>(StyleState::kTransition,
+                                                  config_.wasabi.critic_hidden, critic_rng_);
+    critic_adam_ = Adam(critic_->num_params());
+    style_normalizer_ = Normalizer(1);
+    BuildReference();
+  }
   fs::create_directories(dir_);
 }
 
@@ -138,6 +155,7 @@ void OnPolicyRunner::UpdateCurriculum(const IterationLog& log) {
     level_ = level_ + c.height_step;
     if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
     envs_->SetDifficulty(level_);
+    if (critic_) BuildReference();
   }
   window_triggered_ = window_succeeded_ = 0;
 }
@@ -147,11 +165,14 @@ IterationLog OnPolicyRunner::RunIteration() {
   IterationLog log;
   log.mean_terms.assign(kNumRewardTerms, 0.0);
   const auto t0 = Clock::now();
+  double style_sum = 0.0;
+  int style_steps = 0;
   // rollout
   for (int s = 0; s < config_.ppo.steps_per_env; ++s) {
     ppo_->Act(envs_->obs(), envs_->privileged(), actions_);
     envs_->Step(actions_);
-    ppo_->ProcessEnvStep(envs_->rewards(), envs_->dones(), envs_->time_outs());
+    ppo_->ProcessEnvStep(critic_ ? AddStyleReward(style_sum, style_steps) : envs_->rewards(),
+                         envs_->dones(), envs_->time_outs());
     for (const EpisodeStats& e : envs_->finished()) {
       ++log.episodes;
       log.mean_return += e.total_return;
@@ -165,6 +186,10 @@ IterationLog OnPolicyRunner::RunIteration() {
   ppo_->ComputeReturns(envs_->obs(), envs_->privileged());
   const auto t1 = Clock::now();
   log.ppo = ppo_->Update();
+  if (critic_) {
+    log.critic = UpdateCritic();
+    log.style_reward = style_steps > 0 ? style_sum / style_steps : 0.0;
+  }
   const auto t2 = Clock::now();
 
   // the iteration's numbers
@@ -222,6 +247,13 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["ppo/learning_rate"] = it.ppo.learning_rate;
     j["ppo/grad_norm"] = it.ppo.grad_norm;
     j["ppo/mean_std"] = it.ppo.mean_std;
+    if (critic_) {
+      j["wasabi/style_reward"] = it.style_reward;
+      j["wasabi/critic_loss"] = it.critic.total;
+      j["wasabi/gradient_penalty"] = it.critic.penalty;
+      j["wasabi/d_reference"] = it.critic.d_reference;
+      j["wasabi/d_policy"] = it.critic.d_policy;
+    }
     log_file << j.dump() << "\n" << std::flush;
     if (on_iteration) on_iteration(it);
 
@@ -259,6 +291,13 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   p.Put(level_);
   p.Put(window_triggered_);
   p.Put(window_succeeded_);
+  p.Put<bool>(critic_ != nullptr);
+  if (critic_) {
+    p.PutVector(std::vector<float>(critic_->mlp().params().begin(), critic_->mlp().params().end()));
+    PutAdam(p, critic_adam_);
+    PutNormalizer(p, style_normalizer_);
+    p.Put(critic_rng_.state());
+  }
   envs_->SaveState(p);
 
   BinaryWriter file;
@@ -326,6 +365,15 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     level_ = p.Get<double>();
     window_triggered_ = p.Get<int>();
     window_succeeded_ = p.Get<int>();
+    if (p.Get<bool>() != (critic_ != nullptr))
+      throw std::invalid_argument("the checkpoint's task.method differs from this run's");
+    if (critic_) {
+      GetParams(p, critic_->mlp().params(), "the checkpoint's Wasserstein critic");
+      GetAdam(p, critic_adam_);
+      GetNormalizer(p, style_normalizer_);
+      critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
+      BuildReference();
+    }
     envs_->LoadState(p);
     last_checkpoint_ = iteration_;
   } catch (const TruncatedError&) {
@@ -347,6 +395,74 @@ void OnPolicyRunner::Resume() {
   }
   in.close();
   common::WriteFileAtomic(log_path, kept);
+}
+
+// the reference transitions of the stunt at the current curriculum level
+void OnPolicyRunner::BuildReference() {
+  const StuntSpec at_level = StuntAtLevel(*stunt_, config_.task.curriculum, level_);
+  reference_transitions_ =
+      TimeIndexedReference(at_level, config_.task.wasabi.interval_s).Transitions(policy_dt_);
+}
+
+// the rewards of the last step with the style reward added where the step made a style
+// transition: style weight x the running-normalized D x dt; keeps the transitions for the
+// critic's update
+std::span<const float> OnPolicyRunner::AddStyleReward(double& style_sum, int& style_steps) {
+  const std::span<const float> env_rewards = envs_->rewards();
+  rewards_.assign(env_rewards.begin(), env_rewards.end());
+  const auto valid = envs_->style_valid();
+  const std::span<const float> style = envs_->style();
+  const int ns = StyleState::kTransition;
+  std::vector<int> rows;
+  for (std::size_t k = 0; k < valid.size(); ++k)
+    if (valid[k]) rows.push_back(static_cast<int>(k));
+  if (rows.empty()) return rewards_;
+  MatF x(ns, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const float* src = style.data() + static_cast<std::size_t>(rows[j]) * ns;
+    x.col(static_cast<Eigen::Index>(j)) = Eigen::Map<const VecF>(src, ns);
+    policy_transitions_.insert(policy_transitions_.end(), src, src + ns);
+  }
+  MatF d = critic_->Evaluate(x).transpose();  // 1 x B
+  MatF normalized = d;
+  style_normalizer_.Apply(normalized);
+  style_normalizer_.Update(d);
+  const double w = config_.wasabi.style * policy_dt_;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const double r = w * static_cast<double>(normalized(0, static_cast<Eigen::Index>(j)));
+    rewards_[static_cast<std::size_t>(rows[j])] += static_cast<float>(r);
+    style_sum += r;
+  }
+  style_steps += static_cast<int>(rows.size());
+  return rewards_;
+}
+
+// a few Adam steps on the Wasserstein loss with the gradient penalty: the iteration's policy
+// transitions (a random batch of them) against all the reference transitions
+CriticLoss OnPolicyRunner::UpdateCritic() {
+  const int ns = StyleState::kTransition;
+  const auto n = static_cast<int>(policy_transitions_.size() / static_cast<std::size_t>(ns));
+  CriticLoss loss;
+  if (n == 0) return loss;
+  const Eigen::Map<const MatF> all(policy_transitions_.data(), ns, n);
+  const int batch = std::min(n, config_.wasabi.batch);
+  // an Eigen vector, aligned like Eigen's own: a std::vector's varying 16/32-byte alignment
+  // changes the vectorized sums in the last bit and would break bit-exact resumes
+  VecF grad(critic_->num_params());
+  MatF policy(ns, batch);
+  for (int e = 0; e < config_.wasabi.epochs; ++e) {
+    for (int j = 0; j < batch; ++j)
+      policy.col(j) = all.col(batch == n ? j : critic_rng_.UniformInt(0, n - 1));
+    loss = critic_->Loss(policy, reference_transitions_, config_.wasabi.gradient_penalty,
+                         std::span<float>(grad.data(), static_cast<std::size_t>(grad.size())));
+    for (float g : grad)
+      if (!std::isfinite(g)) throw NonFiniteError("the Wasserstein critic's gradient is not finite");
+    critic_adam_.Step(critic_->mlp().params(),
+                      std::span<const float>(grad.data(), static_cast<std::size_t>(grad.size())),
+                      static_cast<float>(config_.wasabi.learning_rate));
+  }
+  policy_transitions_.clear();
+  return loss;
 }
 
 Policy OnPolicyRunner::ExportPolicy() const {

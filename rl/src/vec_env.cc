@@ -18,6 +18,7 @@ VecEnv::VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint
   num_obs_ = e.num_obs();
   num_privileged_ = e.num_privileged();
   num_actions_ = e.num_actions();
+  num_style_ = e.num_style();
   const auto n = static_cast<std::size_t>(num_envs);
   episodes_.assign(n, 0);
   obs_.assign(n * static_cast<std::size_t>(num_obs_), 0.0f);
@@ -25,6 +26,8 @@ VecEnv::VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint
   rewards_.assign(n, 0.0f);
   dones_.assign(n, 0);
   time_outs_.assign(n, 0);
+  style_.assign(n * static_cast<std::size_t>(num_style_), 0.0f);
+  style_valid_.assign(num_style_ > 0 ? n : 0, 0);
   done_stats_.resize(n);
   Reset();
 }
@@ -62,6 +65,10 @@ void VecEnv::Step(std::span<const float> actions) {
       rewards_[k] = s.reward;
       dones_[k] = s.done() ? 1 : 0;
       time_outs_[k] = s.time_out ? 1 : 0;
+      if (num_style_ > 0) {
+        const auto ns = static_cast<std::size_t>(num_style_);
+        style_valid_[k] = envs_[k]->StyleTransition(std::span<float>(style_).subspan(k * ns, ns)) ? 1 : 0;
+      }
       if (s.done()) {
         done_stats_[k] = envs_[k]->episode();
         ResetEnv(i);

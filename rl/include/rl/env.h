@@ -51,6 +51,13 @@ class Env {
   /// Stats of the episode so far (complete after a done step, before Reset).
   virtual const EpisodeStats& episode() const = 0;
 
+  /// Size of a style transition (the WASABI-style baseline's critic input), 0 for tasks
+  /// without one.
+  virtual int num_style() const { return 0; }
+  /// The last step's style transition into `out` (num_style()); false when the step made
+  /// none (not in stunt mode, or the episode ended).
+  virtual bool StyleTransition(std::span<float> /*out*/) const { return false; }
+
   /// A curriculum's difficulty in (0, 1] (1 = the task as specified); tasks without a
   /// curriculum ignore it.
   virtual void SetDifficulty(double /*level*/) {}

@@ -16,6 +16,7 @@
 #include "rl/policy.h"
 #include "rl/ppo.h"
 #include "rl/vec_env.h"
+#include "rl/wasabi.h"
 #include "umv_model/params.h"
 
 namespace rl {
@@ -30,9 +31,20 @@ struct RunnerConfig {
   bool driving_only = false;  ///< never trigger the stunt (driving-mode training)
 };
 
+/// The WASABI-style baseline's critic and style reward (used when task.method is wasabi).
+struct WasabiConfig {
+  double style = 3.0;                ///< style reward weight, times the normalized D, per second
+  std::vector<int> critic_hidden{128, 128};  ///< Wasserstein critic hidden layers (ELU)
+  double learning_rate = 5e-4;       ///< critic Adam step
+  double gradient_penalty = 5.0;     ///< weight of mean |dD/dx|^2 on reference samples
+  int epochs = 4;                    ///< critic steps per iteration
+  int batch = 1024;                  ///< policy transitions per critic step (at most)
+};
+
 struct TrainConfig {
   TaskConfig task;
   PpoConfig ppo;
+  WasabiConfig wasabi;
   RunnerConfig runner;
 };
 
@@ -58,6 +70,9 @@ struct IterationLog {
   double curriculum_level = 1.0;    ///< curriculum level after this iteration (1 = the stunt file)
   std::vector<double> mean_terms;   ///< per reward term, per ended episode
   PpoStats ppo;
+  // the baseline's critic (zero for LineRides)
+  double style_reward = 0.0;        ///< mean style reward per stunt-mode step
+  CriticLoss critic;                ///< of the iteration's last critic step
 };
 
 class OnPolicyRunner {
@@ -85,6 +100,8 @@ class OnPolicyRunner {
   /// sizes must match.
   void InitFrom(const std::string& checkpoint_path);
   Policy ExportPolicy() const;
+  /// The baseline's critic, or null for LineRides.
+  const WassersteinCritic* critic() const { return critic_.get(); }
 
   int iteration() const { return iteration_; }
   /// Iteration of the last checkpoint written or loaded, or -1 when there is none.
@@ -112,6 +129,18 @@ class OnPolicyRunner {
   int window_triggered_ = 0, window_succeeded_ = 0;
   void UpdateCurriculum(const IterationLog& log);
   void ReadCheckpoint(const std::string& path, bool networks_only);
+  // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference
+  // transitions of the current level and the policy transitions of this iteration
+  std::unique_ptr<WassersteinCritic> critic_;
+  Adam critic_adam_;
+  Normalizer style_normalizer_;
+  Rng critic_rng_;
+  MatF reference_transitions_;
+  std::vector<float> policy_transitions_, rewards_;
+  double policy_dt_ = 0.02;
+  void BuildReference();
+  std::span<const float> AddStyleReward(double& style_sum, int& style_steps);
+  CriticLoss UpdateCritic();
 };
 
 }  // namespace rl

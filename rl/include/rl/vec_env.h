@@ -42,6 +42,11 @@ class VecEnv {
   std::span<const std::uint8_t> dones() const { return dones_; }
   /// (num_envs) 1 where the episode ended by its time limit (bootstrap these).
   std::span<const std::uint8_t> time_outs() const { return time_outs_; }
+  /// Style transitions of the last step (num_envs x num_style, row-major) and where they
+  /// are valid (the WASABI-style baseline; empty for tasks without them).
+  int num_style() const { return num_style_; }
+  std::span<const float> style() const { return style_; }
+  std::span<const std::uint8_t> style_valid() const { return style_valid_; }
   /// Stats of the episodes that ended in the last step, in environment order.
   const std::vector<EpisodeStats>& finished() const { return finished_; }
 
@@ -64,10 +69,10 @@ class VecEnv {
   std::vector<std::unique_ptr<Env>> envs_;
   ThreadPool pool_;
   std::uint64_t seed_;
-  int num_obs_ = 0, num_privileged_ = 0, num_actions_ = 0;
+  int num_obs_ = 0, num_privileged_ = 0, num_actions_ = 0, num_style_ = 0;
   std::vector<std::uint64_t> episodes_;  // per env: episodes started
-  std::vector<float> obs_, privileged_, rewards_;
-  std::vector<std::uint8_t> dones_, time_outs_;
+  std::vector<float> obs_, privileged_, rewards_, style_;
+  std::vector<std::uint8_t> dones_, time_outs_, style_valid_;
   std::vector<EpisodeStats> done_stats_;  // per env, filled when it finishes
   std::vector<EpisodeStats> finished_;
 };

@@ -39,9 +39,9 @@ StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double
 const std::vector<std::string>& RewardTermNames() {
   static const std::vector<std::string> names = {
       "line",          "key_orientation",  "sequence_orientation", "stunt_success",
-      "speed_tracking", "yaw_rate_tracking", "posture_tracking",    "action_smoothness",
-      "fork_velocity", "contact_force",    "joint_limits",         "speed_limit",
-      "termination"};
+      "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
+      "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
+      "speed_limit",   "termination"};
   return names;
 }
 
@@ -50,6 +50,7 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
     : robot_(std::move(robot)),
       stunt_(std::move(stunt)),
       active_stunt_(stunt_),
+      baseline_(IsBaseline(config)),
       config_(config),
       options_(options),
       dt_(robot_->policy_dt()),
@@ -62,6 +63,8 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
     throw std::invalid_argument("LineRideEnv: the robot does not fit the 25-number observation");
   ValidateTaskConfig(config_, "task configuration");
   robot_->DefaultTargets(default_targets_);
+  if (baseline_)
+    reference_ = std::make_unique<TimeIndexedReference>(*active_stunt_, config_.wasabi.interval_s);
   Reset(1);
 }
 
@@ -102,6 +105,8 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   mode_ = Mode::kDriving;
   tracker_.Abort();
   attempts_ = 0;
+  result_recorded_ = false;
+  style_valid_ = false;
   if (options_.auto_commands) SampleCommands(true);
   next_switch_ = Sample(rng_, config_.episode.switch_s);
   next_kick_ = Sample(rng_, dr.kick_interval);
@@ -143,6 +148,8 @@ void LineRideEnv::ApplyLevel(double level) {
                                : std::make_shared<const StuntSpec>(
                                      StuntAtLevel(*stunt_, config_.curriculum, level));
   tracker_.SetSpec(*active_stunt_);
+  if (baseline_)
+    reference_ = std::make_unique<TimeIndexedReference>(*active_stunt_, config_.wasabi.interval_s);
 }
 
 void LineRideEnv::StartStunt() {
@@ -152,6 +159,9 @@ void LineRideEnv::StartStunt() {
   trigger_yaw_ = HeadingYaw(b.orientation);
   trigger_time_ = time_;
   mode_ = Mode::kStunt;
+  result_recorded_ = false;
+  if (baseline_) StyleFeatures(b.orientation, b.linear_velocity, b.angular_velocity, 0.0,
+                               std::span<float>(style_).subspan(StyleState::kSize));
   tracker_.Start();
   ++stats_.stunts_triggered;
   if (options_.record_events) {
@@ -165,6 +175,12 @@ void LineRideEnv::StartStunt() {
 
 void LineRideEnv::EndStunt(bool success, StuntFailure failure, int waypoint, int key,
                            double theta) {
+  if (!result_recorded_) RecordStuntEnd(success, failure, waypoint, key, theta);
+  ReturnToDriving();
+}
+
+void LineRideEnv::RecordStuntEnd(bool success, StuntFailure failure, int waypoint, int key,
+                                 double theta) {
   if (success) ++stats_.stunts_succeeded;
   if (options_.record_events) {
     StuntEvent e;
@@ -180,8 +196,84 @@ void LineRideEnv::EndStunt(bool success, StuntFailure failure, int waypoint, int
   }
   tracker_.Abort();
   ++attempts_;
+  result_recorded_ = true;
+}
+
+void LineRideEnv::ReturnToDriving() {
+  result_recorded_ = false;
   mode_ = Mode::kDriving;
   next_switch_ = time_ + Sample(rng_, config_.episode.switch_s);
+}
+
+void LineRideEnv::RecordProgress(const StuntStep& s) {
+  if (!options_.record_events) return;
+  for (int k = 0; k < s.waypoints_reached; ++k) {
+    StuntEvent e;
+    e.type = StuntEvent::Type::kWaypointReached;
+    e.time = time_;
+    e.attempt = attempts_;
+    e.waypoint = tracker_.metrics().waypoints_reached - s.waypoints_reached + k + 1;
+    events_.push_back(e);
+  }
+  for (int k = 0; k < s.key_orientations_met; ++k) {
+    StuntEvent e;
+    e.type = StuntEvent::Type::kKeyOrientationMet;
+    e.time = time_;
+    e.attempt = attempts_;
+    e.key = tracker_.metrics().key_orientations_met - s.key_orientations_met + k;
+    events_.push_back(e);
+  }
+}
+
+// The baseline's stunt mode: reward tracking the time-indexed target, judge the attempt with
+// the same tracker as LineRides (its key-orientation rewards included) without letting it end
+// the episode, and end the episode when the base is farther than the margin from the target
+// or falls. Stunt mode lasts until the tracker finishes or the reference has ended (plus
+// hold_s); a failed attempt keeps following the reference until then.
+void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
+  const auto& w = config_.rewards;
+  const BaselineTaskConfig& c = config_.wasabi;
+  const double t = time_ - trigger_time_;
+  const Vec3 x = StuntPositionOf(b);
+  const double err = (x - reference_->Target(t)).norm();
+  terms_[kReferenceTrackingTerm] =
+      c.tracking * std::exp(-err * err / (c.tracking_sigma * c.tracking_sigma)) * dt_;
+  // the transition (last state, this state)
+  std::copy_n(style_.begin() + StyleState::kSize, StyleState::kSize, style_.begin());
+  StyleFeatures(b.orientation, b.linear_velocity, b.angular_velocity, x.z(),
+                std::span<float>(style_).subspan(StyleState::kSize));
+  style_valid_ = true;
+  if (tracker_.active()) {
+    const StuntStep s = tracker_.Update(x, StuntOrientationOf(b), robot_->Airborne(), dt_);
+    terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
+    terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
+    RecordProgress(s);
+    if (s.failure != StuntFailure::kNone) {
+      RecordStuntEnd(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
+    } else if (s.finished) {
+      terms_[kStuntSuccessTerm] = w.stunt_success;
+      EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
+      return;
+    }
+  }
+  const int goal = tracker_.goal();
+  if (robot_->BodyOnGround()) {
+    ++stats_.falls;
+    EndStunt(false, StuntFailure::kFall, goal, -1, 0.0);
+    out.terminated = true;
+  } else if (err > active_stunt_->margin) {
+    EndStunt(false, StuntFailure::kOffReference, goal, -1, 0.0);
+    out.terminated = true;
+  } else if (t > reference_->duration() + c.hold_s || t > config_.episode.stunt_timeout_s) {
+    EndStunt(false, StuntFailure::kTimeout, goal, -1, 0.0);  // a failure already recorded stays
+  }
+  if (out.terminated) style_valid_ = false;
+}
+
+bool LineRideEnv::StyleTransition(std::span<float> out) const {
+  if (!style_valid_) return false;
+  std::copy(style_.begin(), style_.end(), out.begin());
+  return true;
 }
 
 Vec3 LineRideEnv::StuntPositionOf(const BaseState& b) const {
@@ -202,6 +294,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
   EnvStep out;
   terms_.fill(0.0);
   tracking_ = DrivingTracking{};
+  style_valid_ = false;
 
   // policy action -> robot targets
   if (action.size() != 4)
@@ -275,6 +368,8 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       } else if (options_.auto_trigger && time_ >= next_switch_) {
         StartStunt();
       }
+    } else if (baseline_) {
+      StepBaselineStunt(b, out);
     } else {
       // stunt mode: the guideline, key orientations and their terminations
       const StuntStep s =
@@ -282,24 +377,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       terms_[kLineTerm] = w.line * s.line;
       terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
       terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
-      if (options_.record_events) {
-        for (int k = 0; k < s.waypoints_reached; ++k) {
-          StuntEvent e;
-          e.type = StuntEvent::Type::kWaypointReached;
-          e.time = time_;
-          e.attempt = attempts_;
-          e.waypoint = tracker_.metrics().waypoints_reached - s.waypoints_reached + k + 1;
-          events_.push_back(e);
-        }
-        for (int k = 0; k < s.key_orientations_met; ++k) {
-          StuntEvent e;
-          e.type = StuntEvent::Type::kKeyOrientationMet;
-          e.time = time_;
-          e.attempt = attempts_;
-          e.key = tracker_.metrics().key_orientations_met - s.key_orientations_met + k;
-          events_.push_back(e);
-        }
-      }
+      RecordProgress(s);
       if (s.failure != StuntFailure::kNone) {
         EndStunt(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
         out.terminated = true;
@@ -371,6 +449,7 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   put(Obs::kPostureCmd + 1, stunt ? 0.0 : command_.posture[1]);
   const Vec3 x = stunt ? StuntPositionOf(b) : Vec3::Zero();
   for (int i = 0; i < 3; ++i) put(Obs::kStuntPos + i, x[i]);
+  if (baseline_) put(Obs::kPhase, stunt ? (time_ - trigger_time_) / reference_->duration() : 0.0);
 
   // privileged state for the critic
   auto priv = [&](int i, double v) {
@@ -379,8 +458,9 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   const Vec3 lin_vel = R.transpose() * b.linear_velocity;
   for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kLinVel + i, lin_vel[i]);
   priv(PrivilegedObs::kHeight, b.position.z());
-  const Vec3 goal =
-      stunt ? Vec3(active_stunt_->waypoints[static_cast<std::size_t>(tracker_.goal())].p - x) : Vec3::Zero();
+  const Vec3 goal = !stunt     ? Vec3::Zero()
+                    : baseline_ ? Vec3(reference_->Target(time_ - trigger_time_) - x)
+                                : Vec3(active_stunt_->waypoints[static_cast<std::size_t>(tracker_.goal())].p - x);
   for (int i = 0; i < 3; ++i) priv(PrivilegedObs::kGoal + i, goal[i]);
   priv(PrivilegedObs::kTraveled, stunt ? tracker_.traveled() : 0.0);
   priv(PrivilegedObs::kBudget, stunt ? tracker_.distance_budget() : 0.0);
@@ -408,6 +488,9 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
     out.Put(t);
   out.PutArray(trigger_position_.data(), 3);
   out.Put(attempts_);
+  out.Put(result_recorded_);
+  out.Put(style_valid_);
+  out.Put(style_);
   out.Put(last_action_);
   out.Put(terms_);
   out.Put(stats_.total_return);
@@ -443,6 +526,9 @@ void LineRideEnv::LoadState(BinaryReader& in) {
     *t = in.Get<double>();
   in.GetArray(trigger_position_.data(), 3);
   attempts_ = in.Get<int>();
+  result_recorded_ = in.Get<bool>();
+  style_valid_ = in.Get<bool>();
+  style_ = in.Get<std::array<float, StyleState::kTransition>>();
   last_action_ = in.Get<std::array<float, 4>>();
   terms_ = in.Get<std::array<double, kNumRewardTerms>>();
   stats_.total_return = in.Get<double>();
@@ -454,13 +540,13 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   stats_.time_out = in.Get<bool>();
   stats_.speed_error_sum = in.Get<double>();
   stats_.yaw_rate_error_sum = in.Get<double>();
-  obs_ = in.Get<std::array<float, Obs::kSize>>();
+  obs_ = in.Get<std::array<float, Obs::kBaselineSize>>();
   privileged_ = in.Get<std::array<float, PrivilegedObs::kSize>>();
   events_.clear();
 }
 
 void LineRideEnv::Observe(std::span<float> obs, std::span<float> privileged) const {
-  std::copy(obs_.begin(), obs_.end(), obs.begin());
+  std::copy_n(obs_.begin(), num_obs(), obs.begin());
   std::copy(privileged_.begin(), privileged_.end(), privileged.begin());
 }
 

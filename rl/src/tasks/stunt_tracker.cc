@@ -33,6 +33,7 @@ std::string_view StuntFailureName(StuntFailure f) {
     case StuntFailure::kTimeout: return "timeout";
     case StuntFailure::kEpisodeEnd: return "episode_end";
     case StuntFailure::kBlowUp: return "blow_up";
+    case StuntFailure::kOffReference: return "off_reference";
   }
   return "unknown";
 }

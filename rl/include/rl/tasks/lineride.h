@@ -13,6 +13,7 @@
 #include "rl/random.h"
 #include "rl/robot.h"
 #include "rl/tasks/stunt_tracker.h"
+#include "rl/wasabi.h"
 
 namespace rl {
 
@@ -29,6 +30,10 @@ struct Obs {
   static constexpr int kPostureCmd = 20;  ///< 2: rho_drive [rad], 0 in stunt mode
   static constexpr int kStuntPos = 22;    ///< 3: x_stunt, trigger frame [m], 0 in driving mode
   static constexpr int kSize = 25;
+  /// The WASABI-style baseline's 26th number: time since the trigger over the reference's
+  /// duration (0 in driving mode); LineRides policies never see it.
+  static constexpr int kPhase = 25;
+  static constexpr int kBaselineSize = 26;
 };
 
 /// The critic's extra, privileged observation (the actor never sees it).
@@ -36,6 +41,7 @@ struct PrivilegedObs {
   static constexpr int kLinVel = 0;       ///< 3: base linear velocity, base frame [m/s]
   static constexpr int kHeight = 3;       ///< 1: base height above ground [m]
   static constexpr int kGoal = 4;         ///< 3: p_goal - x_stunt, trigger frame [m]
+                                          ///< (the baseline: r(t) - x_stunt)
   static constexpr int kTraveled = 7;     ///< 1: d_t [m]
   static constexpr int kBudget = 8;       ///< 1: d_goal - d_t [m]
   static constexpr int kSequenceTheta = 9;///< 1: theta to the sequence target [rad]
@@ -53,6 +59,7 @@ enum RewardTerm : int {
   kKeyOrientationTerm,
   kSequenceTerm,
   kStuntSuccessTerm,
+  kReferenceTrackingTerm,  ///< the baseline's time-indexed tracking (0 for LineRides)
   kSpeedTrackingTerm,
   kYawRateTrackingTerm,
   kPostureTrackingTerm,
@@ -118,7 +125,9 @@ class LineRideEnv final : public Env {
   LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
               const TaskConfig& config, const LineRideOptions& options = {});
 
-  int num_obs() const override { return Obs::kSize; }
+  int num_obs() const override { return baseline_ ? Obs::kBaselineSize : Obs::kSize; }
+  int num_style() const override { return baseline_ ? StyleState::kTransition : 0; }
+  bool StyleTransition(std::span<float> out) const override;
   int num_privileged() const override { return PrivilegedObs::kSize; }
   int num_actions() const override { return robot_->num_actions(); }
   const std::vector<std::string>& term_names() const override { return RewardTermNames(); }
@@ -153,6 +162,8 @@ class LineRideEnv final : public Env {
   /// Raw reward terms of the last step, weighted, in RewardTerm order.
   const std::array<double, kNumRewardTerms>& last_terms() const { return terms_; }
   const std::vector<StuntEvent>& events() const { return events_; }
+  /// The time-indexed reference of the baseline (task.method wasabi), else null.
+  const TimeIndexedReference* reference() const { return reference_.get(); }
   /// Forgets the events read so far (a long deployment keeps no history).
   void ClearEvents() { events_.clear(); }
   /// Command tracking of the last step (zero after a stunt-mode step).
@@ -168,6 +179,11 @@ class LineRideEnv final : public Env {
   void StartStunt();
   void ApplyLevel(double level);
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
+  // the result of the attempt (stats, event) without leaving stunt mode, and the way back
+  void RecordStuntEnd(bool success, StuntFailure failure, int waypoint, int key, double theta);
+  void ReturnToDriving();
+  void RecordProgress(const StuntStep& s);
+  void StepBaselineStunt(const BaseState& b, EnvStep& out);
   void ComputeObservation(const BaseState& b);
   Vec3 StuntPositionOf(const BaseState& b) const;
   Quat StuntOrientationOf(const BaseState& b) const;
@@ -175,6 +191,8 @@ class LineRideEnv final : public Env {
   std::unique_ptr<Robot> robot_;
   std::shared_ptr<const StuntSpec> stunt_;
   std::shared_ptr<const StuntSpec> active_stunt_;  // stunt_ at the applied level
+  bool baseline_ = false;                          // task.method wasabi
+  std::unique_ptr<TimeIndexedReference> reference_;  // of active_stunt_, baseline only
   double level_ = 1.0, pending_level_ = 1.0;      // curriculum level applied, to apply
   TaskConfig config_;
   LineRideOptions options_;
@@ -195,13 +213,16 @@ class LineRideEnv final : public Env {
   Vec3 trigger_position_ = Vec3::Zero();
   double trigger_yaw_ = 0.0;
   int attempts_ = 0;
+  bool result_recorded_ = false;  // baseline: the attempt's result is in, the reference still runs
+  bool style_valid_ = false;      // baseline: style_ holds the last step's transition
+  std::array<float, StyleState::kTransition> style_{};
   std::array<double, 4> default_targets_{};
   std::array<float, 4> last_action_{};
   std::array<double, kNumRewardTerms> terms_{};
   DrivingTracking tracking_;
   EpisodeStats stats_;
   std::vector<StuntEvent> events_;
-  std::array<float, Obs::kSize> obs_{};
+  std::array<float, Obs::kBaselineSize> obs_{};
   std::array<float, PrivilegedObs::kSize> privileged_{};
 };
 

@@ -23,6 +23,7 @@ enum class StuntFailure {
   kTimeout,             ///< the stunt took longer than the task allows
   kEpisodeEnd,          ///< the episode ended during the stunt
   kBlowUp,              ///< the simulation blew up
+  kOffReference,        ///< the baseline: farther than the margin from its time-indexed target
 };
 std::string_view StuntFailureName(StuntFailure f);
 
