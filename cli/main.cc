@@ -21,6 +21,7 @@
 void AddExportCommand(CLI::App& app);  // export_cmd.cc
 void AddTrainCommand(CLI::App& app);   // train_cmd.cc
 void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
+void AddReportCommand(CLI::App& app);  // report_cmd.cc
 void AddServeCommand(CLI::App& app);   // serve_cmd.cc
 void AddDriveCommand(CLI::App& app);   // drive_cmd.cc
 void AddClientCommand(CLI::App& app, int& exit_code);  // client_cmd.cc
@@ -237,6 +238,7 @@ int main(int argc, char** argv) {
   AddExportCommand(app);
   AddTrainCommand(app);
   AddEvalCommand(app);
+  AddReportCommand(app);
   AddServeCommand(app);
   AddDriveCommand(app);
   int client_code = kExitOk;
@@ -251,6 +253,7 @@ int main(int argc, char** argv) {
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
     if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval") ||
+        app.got_subcommand("report") ||
         app.got_subcommand("serve") || app.got_subcommand("drive"))
       return kExitOk;  // done by their callbacks
     if (app.got_subcommand("client")) return client_code;

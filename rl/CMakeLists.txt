@@ -5,8 +5,9 @@ add_library(umv_rl STATIC ${UMV_RL_SOURCES})
 target_include_directories(umv_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
 target_link_libraries(umv_rl PUBLIC umv_model umv_common Eigen3::Eigen Threads::Threads
-                             PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+                             PRIVATE yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 umv_set_warnings(umv_rl)
 
 # ONNX export (rl/src/onnx_export.cc): Debian's libonnx-dev ships a CMake config whose

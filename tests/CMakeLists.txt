@@ -49,6 +49,19 @@ add_test(NAME umv_drive_pty COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/driv
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(umv_drive_pty PROPERTIES LABELS unit TIMEOUT 90)
 
+# umv report end to end: real policies, JSON/CSV numbers, the page and each figure rendered
+# in headless Chromium and checked not blank
+# (Debian's interpreter, which has python3-numpy, before any other python3 on the PATH)
+if(EXISTS /usr/bin/python3)
+  set(UMV_DEBIAN_PYTHON /usr/bin/python3)
+else()
+  set(UMV_DEBIAN_PYTHON python3)
+endif()
+add_test(NAME umv_report COMMAND ${UMV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.py
+                                 $<TARGET_FILE:umv>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(umv_report PROPERTIES LABELS unit TIMEOUT 300)
+
 # interoperability with another DDS implementation: a Cyclone DDS client (C, types from
 # idl/linerides.idl by Cyclone's idlc) reads states from umv serve and triggers a stunt
 find_package(CycloneDDS QUIET)

@@ -21,6 +21,7 @@ struct EpisodeOutcome {
   int attempts = 0;
   bool fell = false;
   EpisodeStats stats;
+  std::vector<StuntTrajectory> paths;  // when config.trajectories > 0
 };
 
 EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
@@ -47,7 +48,11 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
     }
     const std::span<const float> action = actor.Act(policy, env);
     const Mode before = env.mode();
+    const bool record = config.trajectories > 0 && before == Mode::kStunt;
+    if (record && out.paths.size() < static_cast<std::size_t>(out.attempts))
+      out.paths.push_back({0, out.attempts - 1, false, {env.StuntPosition()}});  // the trigger
     const EnvStep s = env.Step(action);
+    if (record) out.paths.back().points.push_back(env.StuntPosition());
     if (s.terminated) break;
     if (before == Mode::kStunt && env.mode() == Mode::kDriving) {
       // a stunt ended well: drive a new interval, and after the last one, once more
@@ -59,7 +64,11 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
     if (e.type == StuntEvent::Type::kSucceeded || e.type == StuntEvent::Type::kFailed)
       out.ends.push_back(e);
   for (const StuntEvent& e : out.ends)
-    if (e.type == StuntEvent::Type::kSucceeded) ++out.successes;
+    if (e.type == StuntEvent::Type::kSucceeded) {
+      ++out.successes;
+      if (static_cast<std::size_t>(e.attempt) < out.paths.size())
+        out.paths[static_cast<std::size_t>(e.attempt)].success = true;
+    }
   out.stats = env.episode();
   out.fell = out.stats.falls > 0;
   return out;
@@ -202,6 +211,12 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
   r.episodes = config.episodes;
   int driving_steps = 0;
   double speed_error = 0.0, yaw_error = 0.0;
+  for (std::size_t k = 0; k < outcomes.size(); ++k)
+    for (const StuntTrajectory& t : outcomes[k].paths)
+      if (r.trajectories.size() < static_cast<std::size_t>(config.trajectories)) {
+        r.trajectories.push_back(t);
+        r.trajectories.back().episode = static_cast<int>(k);
+      }
   for (const EpisodeOutcome& o : outcomes) {
     r.attempts += o.attempts;
     r.successes += o.successes;

@@ -323,7 +323,8 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     if (!std::equal(magic, magic + 8, kCheckpointMagic))
       throw common::ConfigError(path + ": not a checkpoint of umv train");
     const auto version = file.Get<std::uint32_t>();
-    if (version != kCheckpointVersion)
+    // version 2 (before the baseline's critic) has the same networks: fine for --init-from
+    if (version != kCheckpointVersion && !(networks_only && version == 2))
       throw common::ConfigError(path + ": checkpoint format version " + std::to_string(version) +
                                 ", this build reads version " +
                                 std::to_string(kCheckpointVersion));

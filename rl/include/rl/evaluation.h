@@ -22,6 +22,14 @@ struct EvalConfig {
   bool randomize = true;         ///< domain randomization on
   int threads = 2;
   double max_episode_s = 60.0;   ///< safety cap per episode [s]
+  int trajectories = 0;          ///< keep the base paths of the first N attempts (reports)
+};
+
+/// The base path of one attempt in the trigger frame, one point per policy step.
+struct StuntTrajectory {
+  int episode = 0, attempt = 0;
+  bool success = false;
+  std::vector<Vec3> points;
 };
 
 /// Means are over the attempts they apply to; counts are totals.
@@ -46,6 +54,8 @@ struct EvalResult {
   std::map<std::string, int> failures; ///< by reason (StuntFailureName)
   /// Failed attempts by the waypoint they were heading for (1-based, as in stunt files).
   std::map<int, int> failures_by_waypoint;
+  /// The first EvalConfig::trajectories attempts, in episode order (not in the JSON).
+  std::vector<StuntTrajectory> trajectories;
   /// JSON text of the result (the keys of this struct, snake_case).
   std::string ToJson(const std::string& policy, const std::string& stunt) const;
 };
