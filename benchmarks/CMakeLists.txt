@@ -16,6 +16,11 @@ target_link_libraries(bench_train PRIVATE umv_rl benchmark::benchmark)
 target_compile_definitions(bench_train PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_train)
 
+add_executable(bench_eval bench_eval.cc)
+target_link_libraries(bench_eval PRIVATE umv_rl benchmark::benchmark)
+target_compile_definitions(bench_eval PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+umv_set_warnings(bench_eval)
+
 # the DDS service end to end: command-to-state latency and state throughput (a program, not
 # Google Benchmark: it starts umv serve in its own process)
 add_executable(bench_dds bench_dds.cc)

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -53,10 +54,17 @@ void RunReport(const ReportOptions& o) {
     e.eval = rl::Evaluate(policy, report.stunt, task, params, o.config);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     e.curve = rl::TrainingCurve((fs::path(path).parent_path() / "log.jsonl").string());
-    fmt::print("{:<18} success {:5.1f}% ({}/{}), mean score {:.2f}; {:.1f} s, {:.0f} attempts/min\n",
-               e.name, 100.0 * e.eval.success_rate, e.eval.successes, e.eval.attempts,
+    fmt::print("{:<40} success {:5.1f}% ({}/{}), mean score {:.2f}; {:.1f} s, {:.0f} attempts/min\n",
+               path, 100.0 * e.eval.success_rate, e.eval.successes, e.eval.attempts,
                e.eval.mean_score, s, 60.0 * e.eval.attempts / std::max(s, 1e-9));
     report.entries.push_back(std::move(e));
+  }
+  // automatic names that collide (two LineRides policies) get their run directory
+  for (rl::ReportEntry& e : report.entries) {
+    if (!o.names.empty()) break;
+    const auto same = std::count_if(report.entries.begin(), report.entries.end(),
+                                    [&](const rl::ReportEntry& x) { return x.name.starts_with(e.name); });
+    if (same > 1) e.name += " (" + fs::path(e.policy).parent_path().filename().string() + ")";
   }
   common::WriteFileAtomic(o.out + "/report.json", rl::ReportJson(report));
   common::WriteFileAtomic(o.out + "/report.csv", rl::ReportCsv(report));

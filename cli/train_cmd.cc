@@ -126,8 +126,12 @@ void RunTrain(const TrainOptions& o) {
                  tty ? "\r" : "", it.iteration, r.iterations, it.steps_per_s / 1e3,
                  Duration(remaining), it.mean_return, it.mean_length,
                  100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
-                 it.curriculum_level < 1.0 ? fmt::format(" | level {:.2f}", it.curriculum_level)
-                                            : std::string(),
+                 (it.curriculum_level < 1.0 ? fmt::format(" | level {:.2f}", it.curriculum_level)
+                                             : std::string()) +
+                     (runner.critic() ? fmt::format(" | style {:+.3f} D {:+.2f}/{:+.2f}",
+                                                    it.style_reward, it.critic.d_reference,
+                                                    it.critic.d_policy)
+                                      : std::string()),
                  it.ppo.learning_rate, tty ? "   " : "\n");
       std::fflush(stdout);
     });

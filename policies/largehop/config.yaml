@@ -81,7 +81,7 @@ task:
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
   curriculum:
-    height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
+    height_start: 1                      # [-] guideline height scale at the start, 1 = no curriculum
     margin_start: 1                      # [-] margin factor at the start, back to 1 at the end
     threshold_start: 1                   # [-] key-orientation threshold factor at the start
     height_step: 0.1                     # [-] height scale added at each promotion
@@ -99,8 +99,8 @@ ppo:
   gamma: 0.99                            # [-] discount
   lambda: 0.95                           # [-] GAE lambda
   value_coef: 1                          # [-] value loss weight
-  entropy_coef: 0.005                    # [-] entropy bonus weight
-  learning_rate: 0.001                   # [-] initial learning rate
+  entropy_coef: 0                        # [-] entropy bonus weight
+  learning_rate: 1e-04                   # [-] initial learning rate
   schedule: "adaptive"                   # [-] adaptive (from the KL) or fixed
   desired_kl: 0.01                       # [-] target KL of the adaptive schedule
   lr_factor: 1.5                         # [-] adaptive schedule step
@@ -112,9 +112,9 @@ ppo:
   normalize_observations: true           # [-] empirical observation normalization
 
 runner:
-  num_envs: 256                          # [-] parallel environments
-  iterations: 11000                      # [-] iterations of the run
-  threads: 2                             # [-] worker threads
+  num_envs: 512                          # [-] parallel environments
+  iterations: 1600                       # [-] iterations of the run
+  threads: 1                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
   time_budget_s: 0                       # [s] stop after this wall time, 0 = none
