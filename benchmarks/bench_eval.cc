@@ -43,7 +43,7 @@ void Evaluate(benchmark::State& state, const std::string& relative) {
 
 void BM_EvaluateLineRides(benchmark::State& state) { Evaluate(state, "policies/minihop/policy.bin"); }
 void BM_EvaluateBaseline(benchmark::State& state) {
-  Evaluate(state, "policies/wasabi_minihop_0.06/policy.bin");
+  Evaluate(state, "policies/baselines/wasabi_minihop_0.06/policy.bin");
 }
 BENCHMARK(BM_EvaluateLineRides)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EvaluateBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();

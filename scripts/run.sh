@@ -3,7 +3,8 @@
 # (MiniHop) on a short budget, evaluate it and the shipped fully trained MiniHop policy the
 # same way (3 stunts per episode, domain randomization on, seeds not used in training, plus
 # the 50 s driving test), and write the report: runs/minihop-DATE/report.txt with the JSON
-# files beside it.
+# files beside it, and the comparison with the shipped WASABI-style baselines (same seeds):
+# runs/minihop-DATE/comparison/report.html (.json, .csv).
 #   UMV_TRAIN_ITERATIONS  training iterations (default 1500: about 9M env steps, 6-10 min
 #                         on 2 cores; the shipped policy had 3000)
 #   UMV_EVAL_EPISODES     evaluation episodes per policy (default 50, 150 stunts)
@@ -29,6 +30,8 @@ report="$run/report.txt"
     "$umv" eval --policy "$policy" --driving --episodes 10 --json "$run/driving_$name.json"
     echo
   done
+  "$umv" report --stunt stunts/minihop.yaml --episodes "$episodes" --out "$run/comparison" \
+    --policies "$run/policy.bin" policies/minihop/policy.bin policies/baselines/wasabi_minihop_*/policy.bin
 } | tee "$report.tmp"
 mv "$report.tmp" "$report"
-echo "report: $report"
+echo "report: $report and $run/comparison/report.html"

@@ -59,7 +59,7 @@ std::vector<double> Ticks(double lo, double hi) {
 }
 
 std::string Num(double v) {
-  if (std::abs(v) >= 1e6) return fmt::format("{:.0f}M", v / 1e6);
+  if (std::abs(v) >= 1e6) return fmt::format("{:g}M", v / 1e6);
   if (std::abs(v - std::round(v)) < 1e-9) return fmt::format("{:.0f}", v);
   return fmt::format("{:.2g}", v);
 }
