@@ -54,7 +54,7 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
       EXPECT_GT(r.mean_apex_height, 0.2);
     }
     // and it drives: at least one of 3 rides the whole 50 s driving test (a broken policy
-    // falls in all; the shipped ones fell in 0 of 10 (MiniHop) to 2 of 10 (LargeHop))
+    // falls in all; the shipped ones fell in none of 10)
     c.episodes = 3;
     const DrivingEvalResult d =
         EvaluateDriving(policy, stunt, task, umv::UmvParams{}, c, DefaultDrivingSequence());
