@@ -100,9 +100,8 @@ void AddReportCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
       ->check(CLI::ExistingFile);
-  cmd->callback([o, cmd] {
-    o->command = "umv report";
-    for (const std::string& a : cmd->remaining()) o->command += " " + a;
+  cmd->callback([o] {
+    // the command as a user would type it again, for the report's header
     std::string line = "umv report --stunt " + o->stunt + " --policies";
     for (const auto& p : o->policies) line += " " + p;
     if (!o->names.empty()) {

@@ -42,6 +42,21 @@ bool PaperHopOf(const std::string& stunt, PaperHop& out) {
   return true;
 }
 
+// the opening of a figure: the svg element, a white background, the title and the y label
+// (rotated, centred on the plot's height from top to top + plot_h)
+std::string SvgFrame(int w, int h, const std::string& title, const std::string& ylabel, double top,
+                     double plot_h) {
+  std::string o = fmt::format(
+      R"~(<svg class="figure" xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}">)~"
+      R"~(<rect width="{0}" height="{1}" fill="white"/>)~", w, h);
+  o += fmt::format(R"~(<text x="{}" y="18" font-size="14" text-anchor="middle" font-weight="bold">{}</text>)~",
+                   w / 2, Escape(title));
+  const double mid = top + plot_h / 2;
+  o += fmt::format(R"~(<text x="14" y="{0}" font-size="12" text-anchor="middle" transform="rotate(-90 14 {0})">{1}</text>)~",
+                   mid, Escape(ylabel));
+  return o;
+}
+
 // about five round tick values covering [lo, hi]
 std::vector<double> Ticks(double lo, double hi) {
   const double span = hi - lo;
@@ -113,11 +128,7 @@ class Plot {
     auto X = [&](double x) { return L + (x - xlo) / (xhi - xlo) * pw; };
     auto Y = [&](double y) { return T + (yhi - y) / (yhi - ylo) * ph; };
     std::ostringstream o;
-    o << fmt::format(R"~(<svg class="figure" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}">)~",
-                     w_, h_, w_, h_);
-    o << fmt::format(R"~(<rect width="{}" height="{}" fill="white"/>)~", w_, h_);
-    o << fmt::format(R"~(<text x="{}" y="18" font-size="14" text-anchor="middle" font-weight="bold">{}</text>)~",
-                     w_ / 2, Escape(title_));
+    o << SvgFrame(w_, h_, title_, ylabel_, T, ph);
     for (double t : Ticks(xlo, xhi)) {
       o << fmt::format(R"~(<line x1="{:.1f}" y1="{}" x2="{:.1f}" y2="{}" stroke="#e4e4e4"/>)~", X(t), T, X(t), T + ph);
       o << fmt::format(R"~(<text x="{:.1f}" y="{}" font-size="11" text-anchor="middle">{}</text>)~", X(t), T + ph + 14, Num(t));
@@ -128,8 +139,6 @@ class Plot {
     }
     o << fmt::format(R"~(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)~", L, T, pw, ph);
     o << fmt::format(R"~(<text x="{}" y="{}" font-size="12" text-anchor="middle">{}</text>)~", L + pw / 2, h_ - 8, Escape(xlabel_));
-    o << fmt::format(R"~(<text x="14" y="{}" font-size="12" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)~",
-                     T + ph / 2, T + ph / 2, Escape(ylabel_));
     for (const Series& s : series_) {
       if (s.points.empty()) continue;
       std::string pts;
@@ -170,15 +179,11 @@ std::string BarChart(const std::string& title, const std::string& ylabel,
   const double pw = w - L - R, ph = h - T - B;
   auto Y = [&](double y) { return T + (ymax - y) / ymax * ph; };
   std::ostringstream o;
-  o << fmt::format(R"~(<svg class="figure" xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}">)~", w, h, w, h);
-  o << fmt::format(R"~(<rect width="{}" height="{}" fill="white"/>)~", w, h);
-  o << fmt::format(R"~(<text x="{}" y="18" font-size="14" text-anchor="middle" font-weight="bold">{}</text>)~", w / 2, Escape(title));
+  o << SvgFrame(w, h, title, ylabel, T, ph);
   for (double t : Ticks(0, ymax)) {
     o << fmt::format(R"~(<line x1="{}" y1="{:.1f}" x2="{}" y2="{:.1f}" stroke="#e4e4e4"/>)~", L, Y(t), L + pw, Y(t));
     o << fmt::format(R"~(<text x="{}" y="{:.1f}" font-size="11" text-anchor="end">{}</text>)~", L - 4, Y(t) + 4, Num(t));
   }
-  o << fmt::format(R"~(<text x="14" y="{}" font-size="12" text-anchor="middle" transform="rotate(-90 14 {})">{}</text>)~",
-                   T + ph / 2, T + ph / 2, Escape(ylabel));
   const double gw = pw / static_cast<double>(groups.size());
   const double bw = 0.8 * gw / static_cast<double>(std::max<std::size_t>(1, names.size()));
   for (std::size_t g = 0; g < groups.size(); ++g) {

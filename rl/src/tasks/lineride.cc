@@ -63,8 +63,7 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
     throw std::invalid_argument("LineRideEnv: the robot does not fit the 25-number observation");
   ValidateTaskConfig(config_, "task configuration");
   robot_->DefaultTargets(default_targets_);
-  if (baseline_)
-    reference_ = std::make_unique<TimeIndexedReference>(*active_stunt_, config_.wasabi.interval_s);
+  ApplyLevel(1.0);  // the stunt as the file has it (and the baseline's reference of it)
   Reset(1);
 }
 
