@@ -12,7 +12,7 @@
 namespace {
 
 struct EvalOptions {
-  std::string policy, stunt, json, params;
+  std::string policy, stunt, json, params, record;
   rl::EvalConfig config;
   bool no_randomization = false;
   bool driving = false;
@@ -43,6 +43,9 @@ void RunEval(const EvalOptions& o) {
   const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
   rl::EvalConfig config = o.config;
   config.randomize = !o.no_randomization;
+  config.record = !o.record.empty();
+  if (o.driving && config.record)
+    throw common::ConfigError("umv eval: --record works with stunt evaluations, not --driving");
   if (o.driving) {
     const rl::DrivingEvalResult d =
         rl::EvaluateDriving(policy, stunt, task, params, config, rl::DefaultDrivingSequence());
@@ -83,6 +86,13 @@ void RunEval(const EvalOptions& o) {
     common::WriteFileAtomic(o.json, r.ToJson(o.policy, stunt.name));
     fmt::print("written {}\n", o.json);
   }
+  if (config.record) {
+    rl::Recording rec = r.recording;
+    rec.source = o.policy;
+    rl::WriteRecording(o.record, rec);
+    fmt::print("written {} ({} episodes; umv replay {} --out replay.html)\n", o.record,
+               rec.episodes.size(), o.record);
+  }
 }
 
 }  // namespace
@@ -114,5 +124,8 @@ void AddEvalCommand(CLI::App& app) {
                 "run the 50 s driving test instead (cruise, accelerate, turns, track-stand, "
                 "backward, boing posture; the stunt is never triggered)");
   cmd->add_option("--json", o->json, "write the results as JSON to this file");
+  cmd->add_option("--record", o->record,
+                  "record every episode (body poses, joints, mode, waypoints, stunt events) to "
+                  "this file, for umv replay (JSON lines, see rl/recording.h)");
   cmd->callback([o] { RunEval(*o); });
 }

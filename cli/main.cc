@@ -22,6 +22,7 @@ void AddExportCommand(CLI::App& app);  // export_cmd.cc
 void AddTrainCommand(CLI::App& app);   // train_cmd.cc
 void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
 void AddReportCommand(CLI::App& app);  // report_cmd.cc
+void AddReplayCommand(CLI::App& app);  // replay_cmd.cc
 void AddServeCommand(CLI::App& app);   // serve_cmd.cc
 void AddDriveCommand(CLI::App& app);   // drive_cmd.cc
 void AddClientCommand(CLI::App& app, int& exit_code);  // client_cmd.cc
@@ -239,6 +240,7 @@ int main(int argc, char** argv) {
   AddTrainCommand(app);
   AddEvalCommand(app);
   AddReportCommand(app);
+  AddReplayCommand(app);
   AddServeCommand(app);
   AddDriveCommand(app);
   int client_code = kExitOk;
@@ -253,7 +255,7 @@ int main(int argc, char** argv) {
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
     if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval") ||
-        app.got_subcommand("report") ||
+        app.got_subcommand("report") || app.got_subcommand("replay") ||
         app.got_subcommand("serve") || app.got_subcommand("drive"))
       return kExitOk;  // done by their callbacks
     if (app.got_subcommand("client")) return client_code;

@@ -54,6 +54,8 @@ void RunServe(const ServeOptions& o) {
                     : fmt::format("{}x real time ({:.0f} states/s)", o.server.time_scale,
                                   o.server.time_scale / deployment.dt())));
   server.Run(stop, o.quiet ? std::function<void(const std::string&)>() : Say);
+  deployment.CloseRecording();
+  if (!o.deployment.record.empty()) Say("umv serve: recording written to " + o.deployment.record);
   const auto& h = deployment.health();
   Say(fmt::format(
       "umv serve: stopped by {} after {} steps ({:.2f} s simulated): {} results, {} "
@@ -104,6 +106,9 @@ void AddServeCommand(CLI::App& app) {
   cmd->add_option("--test-push-at", o->server.inject_push_at,
                   "test aid: push the robot violently at this simulated time [s] (a blow-up or "
                   "a fall, then a reset)");
+  cmd->add_option("--record", o->deployment.record,
+                  "record every episode (between resets) to this file for umv replay; written "
+                  "when the service stops (as FILE.part until then)");
   cmd->add_flag("--quiet", o->quiet, "do not print a line per event");
   cmd->callback([o] { RunServe(*o); });
 }

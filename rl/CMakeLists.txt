@@ -1,7 +1,22 @@
 # rl: guidelines, tasks, vectorized environments (later PPO, evaluation). Knows nothing of DDS.
 file(GLOB UMV_RL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
                                            ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cc)
-add_library(umv_rl STATIC ${UMV_RL_SOURCES})
+# umv replay's page: three.js (npm, pinned in web/package-lock.json; scripts/setup.sh runs
+# npm ci) and the page template, embedded at build time so that the page needs no network
+set(UMV_THREE_JS ${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.min.js)
+if(NOT EXISTS ${UMV_THREE_JS})
+  message(FATAL_ERROR "three.js is missing (${UMV_THREE_JS}): run scripts/setup.sh, or "
+                      "'npm ci --prefix web' in the source folder")
+endif()
+add_executable(umv_embed ${PROJECT_SOURCE_DIR}/cmake/embed.cc)
+set(UMV_REPLAY_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/replay_assets.cc)
+add_custom_command(
+  OUTPUT ${UMV_REPLAY_ASSETS}
+  COMMAND umv_embed ${UMV_REPLAY_ASSETS} rl::assets kThreeJs=${UMV_THREE_JS}
+          kReplayPage=${PROJECT_SOURCE_DIR}/web/replay.html
+  DEPENDS umv_embed ${UMV_THREE_JS} ${PROJECT_SOURCE_DIR}/web/replay.html
+  COMMENT "Embedding three.js and the replay page")
+add_library(umv_rl STATIC ${UMV_RL_SOURCES} ${UMV_REPLAY_ASSETS})
 target_include_directories(umv_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -28,15 +28,24 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# npm fetches three.js for umv replay's page; Debian's npm unless an npm is already there
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
+
 if ((${#missing[@]} == 0)); then
-  echo "setup: all ${#PACKAGES[@]} packages present"
-  exit 0
+  echo "setup: all packages present"
+else
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "setup: installing ${missing[*]}"
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# three.js at the version web/package-lock.json pins; the build inlines it into umv replay
+cd "$(dirname "$0")/.."
+if [[ ! -f web/node_modules/three/build/three.module.min.js ]]; then
+  echo "setup: npm ci in web/ (three.js for umv replay)"
+  npm ci --prefix web --no-audit --no-fund --loglevel=error
+fi
 echo "setup: done"

@@ -64,6 +64,13 @@ add_test(NAME umv_report COMMAND ${UMV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(umv_report PROPERTIES LABELS unit TIMEOUT 300)
 
+# umv eval --record and umv replay end to end: the page in headless Chromium with the network
+# off (drawn, the robot moves with the slider, no script error), SVG views, broken recordings
+add_test(NAME umv_replay COMMAND ${UMV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_test.py
+                                 $<TARGET_FILE:umv>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(umv_replay PROPERTIES LABELS unit TIMEOUT 300)
+
 # interoperability with another DDS implementation: a Cyclone DDS client (C, types from
 # idl/linerides.idl by Cyclone's idlc) reads states from umv serve and triggers a stunt
 find_package(CycloneDDS QUIET)

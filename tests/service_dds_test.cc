@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "rl/recording.h"
 #include "service/client.h"
 #include "service/process.h"
 #include "umv_cli.h"
@@ -175,6 +176,40 @@ TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
   EXPECT_GT(res["apex_height"].get<double>(), 0.1);
   EXPECT_GT(res["duration"].get<double>(), 0.1);
   EXPECT_GE(res["trigger_time"].get<double>(), 3.0);  // after the 3 s drive
+}
+
+TEST_F(ServiceTest, RecordsWhatItServed) {
+  const std::string rec = (fs::temp_directory_path() /
+                           ("umv_serve_rec_" + std::to_string(getpid()) + ".jsonl")).string();
+  Start(20.0, {"--record", rec});
+  auto c = Connect();
+  ASSERT_TRUE(c);
+  c->SendDrive(1.0, 0.0, 0.5, 0.5);
+  std::this_thread::sleep_for(150ms);  // 3 s simulated at 20x
+  const std::string id = c->SendStunt("minihop");
+  const auto result = c->WaitResult(id, 30s);
+  ASSERT_TRUE(result);
+  Stop(SIGINT);
+  EXPECT_FALSE(fs::exists(rec + ".part"));
+  const rl::Recording r = rl::ReadRecording(rec);
+  ASSERT_GE(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes.back().end_reason, "service stopped");
+  // the stunt as the service judged it, at the time it reported
+  std::vector<const rl::RecordedStunt*> stunts;
+  for (const rl::RecordedEpisode& e : r.episodes)
+    for (const rl::RecordedStunt& s : e.stunts) stunts.push_back(&s);
+  ASSERT_EQ(stunts.size(), 1u);
+  EXPECT_EQ(stunts[0]->name, "MiniHop");
+  EXPECT_EQ(stunts[0]->result == "succeeded", result->success());
+  if (r.episodes.size() == 1) {  // no reset: episode time is the service's time
+    EXPECT_NEAR(stunts[0]->t_trigger, result->trigger_time(), 0.021);
+  }
+  EXPECT_EQ(static_cast<int>(stunts[0]->reached_t.size()), static_cast<int>(result->waypoints_reached()));
+  // frames at the policy rate, one per step the service ran
+  std::size_t frames = 0;
+  for (const rl::RecordedEpisode& e : r.episodes) frames += e.frames.size();
+  EXPECT_GT(frames, 150u);
+  fs::remove(rec);
 }
 
 TEST_F(ServiceTest, StatesArriveAt50HzInRealTime) {

@@ -22,6 +22,7 @@ struct EpisodeOutcome {
   bool fell = false;
   EpisodeStats stats;
   std::vector<StuntTrajectory> paths;  // when config.trajectories > 0
+  RecordedEpisode recorded;            // when config.record
 };
 
 EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
@@ -37,9 +38,12 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   Rng rng(DeriveSeed(seed, 0xE7A1));
   EnvActor actor;
   EpisodeOutcome out;
+  EpisodeRecorder recorder;
+  if (config.record) recorder.Begin(env, 0, seed);
   double next_trigger = rng.Uniform(task.episode.switch_s.min, task.episode.switch_s.max);
   double end_time = config.max_episode_s;
   while (env.time() < end_time) {
+    const std::size_t events_before = env.events().size();
     // trigger after each driving interval, until the episode's stunts are used up
     if (env.mode() == Mode::kDriving && out.attempts < config.stunts_per_episode &&
         env.time() >= next_trigger) {
@@ -53,6 +57,8 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
       out.paths.push_back({0, out.attempts - 1, false, {env.StuntPosition()}});  // the trigger
     const EnvStep s = env.Step(action);
     if (record) out.paths.back().points.push_back(env.StuntPosition());
+    if (config.record)
+      recorder.Step(env, std::span<const StuntEvent>(env.events()).subspan(events_before));
     if (s.terminated) break;
     if (before == Mode::kStunt && env.mode() == Mode::kDriving) {
       // a stunt ended well: drive a new interval, and after the last one, once more
@@ -71,6 +77,8 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
     }
   out.stats = env.episode();
   out.fell = out.stats.falls > 0;
+  if (config.record)
+    out.recorded = recorder.Finish(out.fell ? "fell" : env.time() >= end_time ? "done" : "terminated");
   return out;
 }
 
@@ -217,6 +225,16 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
         r.trajectories.push_back(t);
         r.trajectories.back().episode = static_cast<int>(k);
       }
+  if (config.record) {
+    const UmvRobot robot(params);
+    r.recording.policy_dt = robot.policy_dt();
+    r.recording.bodies = robot.BodyShapes();
+    r.recording.joints = robot.JointNames();
+    for (std::size_t k = 0; k < outcomes.size(); ++k) {
+      r.recording.episodes.push_back(std::move(outcomes[k].recorded));
+      r.recording.episodes.back().index = static_cast<int>(k);
+    }
+  }
   for (const EpisodeOutcome& o : outcomes) {
     r.attempts += o.attempts;
     r.successes += o.successes;

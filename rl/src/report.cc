@@ -17,7 +17,6 @@ using Point = std::pair<double, double>;
 
 const char* const kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                "#8c564b", "#e377c2", "#17becf"};
-const char* Color(std::size_t i) { return kColors[i % (sizeof(kColors) / sizeof(kColors[0]))]; }
 
 std::string Escape(const std::string& s) {
   std::string out;
@@ -194,7 +193,7 @@ std::string BarChart(const std::string& title, const std::string& ylabel,
       const double v = values[e][g];
       const double x = gx + static_cast<double>(e) * bw;
       o << fmt::format(R"~(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"/>)~", x, Y(v), bw * 0.92,
-                       std::max(0.0, Y(0) - Y(v)), Color(e));
+                       std::max(0.0, Y(0) - Y(v)), SeriesColor(e));
       if (!whiskers.empty()) {
         const auto [lo, hi] = whiskers[e][g];
         const double cx = x + bw * 0.46;
@@ -207,7 +206,7 @@ std::string BarChart(const std::string& title, const std::string& ylabel,
   o << fmt::format(R"~(<line x1="{}" y1="{:.1f}" x2="{}" y2="{:.1f}" stroke="#444"/>)~", L, Y(0), L + pw, Y(0));
   for (std::size_t e = 0; e < names.size(); ++e) {
     const double lx = L + 8 + 130 * static_cast<double>(e % 4), ly = h - 24 + 14 * static_cast<double>(e / 4);
-    o << fmt::format(R"~(<rect x="{:.1f}" y="{:.1f}" width="10" height="10" fill="{}"/>)~", lx, ly - 9, Color(e));
+    o << fmt::format(R"~(<rect x="{:.1f}" y="{:.1f}" width="10" height="10" fill="{}"/>)~", lx, ly - 9, SeriesColor(e));
     o << fmt::format(R"~(<text x="{:.1f}" y="{:.1f}" font-size="11">{}</text>)~", lx + 14, ly, Escape(names[e]));
   }
   o << "</svg>";
@@ -217,6 +216,27 @@ std::string BarChart(const std::string& title, const std::string& ylabel,
 std::string Fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
 
 }  // namespace
+
+const char* SeriesColor(std::size_t i) { return kColors[i % (sizeof(kColors) / sizeof(kColors[0]))]; }
+
+std::string PathFigure(const std::string& title, bool side, const std::vector<Vec3>& guideline,
+                       const std::vector<Vec3>& waypoints, const std::vector<PathSeries>& paths,
+                       int width, int height) {
+  Plot p(title, "x forward [m]", side ? "z up [m]" : "y left [m]", width, height);
+  p.EqualAspect();
+  Series line{{}, "#999999", false, 3.0, "guideline", false};
+  for (const Vec3& q : guideline) line.points.emplace_back(q.x(), side ? q.z() : q.y());
+  p.Add(line);
+  Series marks{{}, "#666666", false, 0.0, "", true};
+  for (const Vec3& w : waypoints) marks.points.emplace_back(w.x(), side ? w.z() : w.y());
+  p.Add(marks);
+  for (const PathSeries& path : paths) {
+    Series s{{}, path.color, path.dashed, 1.3, path.label, false};
+    for (const Vec3& q : path.points) s.points.emplace_back(q.x(), side ? q.z() : q.y());
+    p.Add(s);
+  }
+  return p.Svg();
+}
 
 std::pair<double, double> WilsonInterval(int successes, int n) {
   if (n <= 0) return {0.0, 1.0};
@@ -357,25 +377,16 @@ std::string ReportHtml(const Report& r) {
   // trajectories over the guideline
   o << "<h2>Base trajectories over the guideline (trigger frame)</h2><p>Grey: the guideline "
        "and its waypoints; solid: successful attempts, dashed: failed ones.</p><div class=\"figs\">\n";
+  std::vector<Vec3> marks;
+  for (const Waypoint& w : r.stunt.waypoints) marks.push_back(w.p);
   for (std::size_t i = 0; i < r.entries.size(); ++i) {
     const ReportEntry& e = r.entries[i];
-    for (const bool side : {true, false}) {
-      Plot p(e.name + (side ? ": side view" : ": top view"), "x forward [m]",
-             side ? "z up [m]" : "y left [m]", 420, 300);
-      p.EqualAspect();
-      Series line{{}, "#999999", false, 3.0, "guideline", false};
-      for (const Vec3& q : r.stunt.dense.points) line.points.emplace_back(q.x(), side ? q.z() : q.y());
-      p.Add(line);
-      Series marks{{}, "#666666", false, 0.0, "", true};
-      for (const Waypoint& w : r.stunt.waypoints) marks.points.emplace_back(w.p.x(), side ? w.p.z() : w.p.y());
-      p.Add(marks);
-      for (const StuntTrajectory& t : e.eval.trajectories) {
-        Series s{{}, Color(i), !t.success, 1.3, "", false};
-        for (const Vec3& q : t.points) s.points.emplace_back(q.x(), side ? q.z() : q.y());
-        p.Add(s);
-      }
-      o << p.Svg() << "\n";
-    }
+    std::vector<PathSeries> paths;
+    for (const StuntTrajectory& t : e.eval.trajectories) paths.push_back({t.points, SeriesColor(i), !t.success, ""});
+    for (const bool side : {true, false})
+      o << PathFigure(e.name + (side ? ": side view" : ": top view"), side, r.stunt.dense.points,
+                      marks, paths)
+        << "\n";
   }
   o << "</div>\n";
 
@@ -428,7 +439,7 @@ std::string ReportHtml(const Report& r) {
     const ReportEntry& e = r.entries[i];
     if (e.curve.empty()) continue;
     any = true;
-    curves.Add({e.curve, Color(i), false, 1.5, e.name, false});
+    curves.Add({e.curve, SeriesColor(i), false, 1.5, e.name, false});
   }
   if (any) o << curves.Svg();
   else o << "<p>No training logs were found beside the policies.</p>";

@@ -113,6 +113,21 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
   command_.rho_lower(start.posture[1]);
   env_->SetCommand(start);
   env_->Reset(rl::DeriveSeed(config_.seed, 0));
+  if (!config_.record.empty()) {
+    std::string source = "umv serve";
+    for (const StuntPolicy& p : policies_) source += " --policy " + p.path;
+    recording_ = std::make_unique<rl::RecordingWriter>(config_.record, source, dt_,
+                                                       env_->robot().BodyShapes(),
+                                                       env_->robot().JointNames());
+    recorder_.Begin(*env_, 0, rl::DeriveSeed(config_.seed, 0));
+  }
+}
+
+void Deployment::CloseRecording() {
+  if (!recording_) return;
+  if (recorder_.active()) recording_->Append(recorder_.Finish("service stopped"));
+  recording_->Close();
+  recording_.reset();
 }
 
 std::optional<std::string> Deployment::Drive(const linerides::DriveCommand& c) {
@@ -216,9 +231,12 @@ std::optional<linerides::StuntResult> Deployment::AbortStunt(const std::string& 
   return r;
 }
 
-void Deployment::ResetRobot() {
+void Deployment::ResetRobot(const std::string& reason) {
   ++health_.resets();
-  env_->Reset(rl::DeriveSeed(config_.seed, health_.resets()));
+  const std::uint64_t seed = rl::DeriveSeed(config_.seed, health_.resets());
+  if (recording_) recording_->Append(recorder_.Finish(reason));
+  env_->Reset(seed);
+  if (recording_) recorder_.Begin(*env_, static_cast<int>(health_.resets()), seed);
 }
 
 StepOutput Deployment::Step() {
@@ -246,6 +264,7 @@ StepOutput Deployment::Step() {
   for (const rl::StuntEvent& e : env_->events())
     if (e.type == rl::StuntEvent::Type::kSucceeded || e.type == rl::StuntEvent::Type::kFailed)
       end = e;
+  if (recording_) recorder_.Step(*env_, env_->events());
   env_->ClearEvents();
   StepOutput out;
   if (pending_ && (end || s.terminated)) {
@@ -271,7 +290,7 @@ StepOutput Deployment::Step() {
       ++health_.blow_ups();
       why = "simulation blow-up";
     }
-    ResetRobot();
+    ResetRobot(why);
     out.reset_reason = fmt::format("{}: robot reset (reset {})", why, health_.resets());
   }
   return out;

@@ -131,6 +131,14 @@ void UmvSim::Build() {
                             front_tyre);
   rear_wheel_ = w.AddWheel(bodies_.rear_wheel, Vec3::UnitY(), ring, g.tyre_tube_radius,
                            rear_tyre);
+  using Kind = BodyShape::Kind;
+  const Vec3 wheel_size(R, g.wheel_width, g.tyre_tube_radius);
+  shapes_ = {BodyShape{"frame", bodies_.frame, Kind::kBox, frame_size},
+             BodyShape{"fork", bodies_.fork, Kind::kBox, fork_size},
+             BodyShape{"front_wheel", bodies_.front_wheel, Kind::kWheel, wheel_size},
+             BodyShape{"rear_wheel", bodies_.rear_wheel, Kind::kWheel, wheel_size},
+             BodyShape{"boing_lower", bodies_.boing_lower, Kind::kBox, lower_size},
+             BodyShape{"boing_upper", bodies_.boing_upper, Kind::kBox, upper_size}};
 
   // joints (angle = child relative to parent); signs: + extends the boing, + steers
   // left, + rolls forward

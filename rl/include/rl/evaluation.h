@@ -11,6 +11,7 @@
 #include "rl/config.h"
 #include "rl/guideline.h"
 #include "rl/policy.h"
+#include "rl/recording.h"
 #include "umv_model/params.h"
 
 namespace rl {
@@ -23,6 +24,7 @@ struct EvalConfig {
   int threads = 2;
   double max_episode_s = 60.0;   ///< safety cap per episode [s]
   int trajectories = 0;          ///< keep the base paths of the first N attempts (reports)
+  bool record = false;           ///< record every episode (EvalResult::recording)
 };
 
 /// The base path of one attempt in the trigger frame, one point per policy step.
@@ -56,6 +58,8 @@ struct EvalResult {
   std::map<int, int> failures_by_waypoint;
   /// The first EvalConfig::trajectories attempts, in episode order (not in the JSON).
   std::vector<StuntTrajectory> trajectories;
+  /// Every episode, when EvalConfig::record (source left empty for the caller).
+  Recording recording;
   /// JSON text of the result (the keys of this struct, snake_case).
   std::string ToJson(const std::string& policy, const std::string& stunt) const;
 };

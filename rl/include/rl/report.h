@@ -36,6 +36,21 @@ std::pair<double, double> WilsonInterval(int successes, int n);
 /// average over `window` iterations); empty when the file is missing or has no such lines.
 std::vector<std::pair<double, double>> TrainingCurve(const std::string& log_path, int window = 20);
 
+/// One path of a PathFigure.
+struct PathSeries {
+  std::vector<Vec3> points;
+  std::string color;    ///< SVG colour
+  bool dashed = false;  ///< e.g. a failed attempt
+  std::string label;    ///< legend entry when not empty
+};
+/// The figures' colour for series i (a cycle of 8).
+const char* SeriesColor(std::size_t i);
+/// A standalone SVG figure: the side (x-z) or top (x-y) view of paths over a guideline and its
+/// waypoints (grey), metres square, e.g. base paths in the trigger frame.
+std::string PathFigure(const std::string& title, bool side, const std::vector<Vec3>& guideline,
+                       const std::vector<Vec3>& waypoints, const std::vector<PathSeries>& paths,
+                       int width = 420, int height = 300);
+
 std::string ReportJson(const Report& r);
 std::string ReportCsv(const Report& r);
 std::string ReportHtml(const Report& r);

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "rl/binary_io.h"
 
@@ -17,6 +19,21 @@ struct BaseState {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();   ///< world [m/s]
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< world [rad/s]
+};
+
+/// A body as recordings show it: its collision shape, centred on the body's origin and
+/// aligned with its frame.
+struct BodyShape {
+  std::string name;
+  bool wheel = false;  ///< a wheel (torus tyre, axle along the body's y), else a box
+  /// box: full extents along x, y, z [m]; wheel: outer radius, width, tyre tube radius [m]
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
+
+/// A body's pose in the world frame.
+struct BodyPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
 
 /// One episode's physical randomization (the paper's domain randomization table).
@@ -63,6 +80,12 @@ class Robot {
   virtual void ReadJoints(std::span<double> positions, std::span<double> velocities) const = 0;
   /// Current posture (num_posture entries), in the same units as posture commands.
   virtual void ReadPosture(std::span<double> posture) const = 0;
+  /// The bodies, in the order ReadBodyPoses writes them.
+  virtual std::vector<BodyShape> BodyShapes() const = 0;
+  /// Writes every body's pose (BodyShapes().size() entries).
+  virtual void ReadBodyPoses(std::span<BodyPose> poses) const = 0;
+  /// Names of the joints whose positions ReadJoints writes, in its order.
+  virtual std::vector<std::string> JointNames() const = 0;
   /// Action targets of the robot's resting pose (what a zero policy output maps to).
   virtual void DefaultTargets(std::span<double> targets) const = 0;
 

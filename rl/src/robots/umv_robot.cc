@@ -74,6 +74,23 @@ void UmvRobot::DefaultTargets(std::span<double> targets) const {
   std::copy(a.begin(), a.end(), targets.begin());
 }
 
+std::vector<BodyShape> UmvRobot::BodyShapes() const {
+  std::vector<BodyShape> out;
+  for (const umv::BodyShape& s : sim_.shapes())
+    out.push_back({s.name, s.kind == umv::BodyShape::Kind::kWheel, s.size});
+  return out;
+}
+
+void UmvRobot::ReadBodyPoses(std::span<BodyPose> poses) const {
+  const auto& shapes = sim_.shapes();
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    poses[i] = {sim_.world().position(shapes[i].body), sim_.world().orientation(shapes[i].body)};
+}
+
+std::vector<std::string> UmvRobot::JointNames() const {
+  return {"upper_body", "lower_body", "fork"};
+}
+
 int UmvRobot::JointLimitViolations() const {
   const auto& a = sim_.params().actuators;
   const std::array<const umv::PositionActuatorParams*, 3> joints = {&a.upper_body, &a.lower_body,

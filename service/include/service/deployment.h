@@ -15,6 +15,7 @@
 #include "rl/config.h"
 #include "rl/guideline.h"
 #include "rl/policy.h"
+#include "rl/recording.h"
 #include "rl/tasks/lineride.h"
 
 namespace service {
@@ -37,6 +38,9 @@ struct DeploymentConfig {
   std::string params_path;  ///< UMV parameter file; empty: the built-in defaults
   bool randomize = false;   ///< domain randomization (pushes, noise, physics scales)
   std::uint64_t seed = 1;   ///< seeds the robot's resets (start heading and speed)
+  /// Record every episode (between resets) to this file (rl/recording.h); empty: none. The
+  /// file appears when CloseRecording() runs; until then it grows as "<record>.part".
+  std::string record;
 };
 
 /// What one policy step produced besides the state.
@@ -68,6 +72,10 @@ class Deployment {
   /// push makes the simulation blow up or the robot fall).
   void InjectPush(double speed) { pending_push_ = speed; }
 
+  /// Ends the recording (config.record): the episode in progress, the end line, the rename.
+  /// Does nothing without one, or a second time.
+  void CloseRecording();
+
   /// The current state for the state topic.
   void FillState(linerides::RobotState& state) const;
   /// Counters for the status topic (real_time_factor is left to the caller).
@@ -87,7 +95,7 @@ class Deployment {
     double trigger_time = 0.0;
   };
   int FindStunt(const std::string& name) const;
-  void ResetRobot();
+  void ResetRobot(const std::string& reason);
   linerides::StuntResult MakeResult(const rl::StuntEvent* end, const std::string& reason) const;
 
   std::vector<StuntPolicy> policies_;
@@ -103,6 +111,8 @@ class Deployment {
   std::uint32_t episode_ = 0;
   double pending_push_ = 0.0;
   rl::EnvActor actor_;  // observation and action buffers
+  std::unique_ptr<rl::RecordingWriter> recording_;  // config.record
+  rl::EpisodeRecorder recorder_;
 };
 
 /// Lowercase ASCII copy.

@@ -76,6 +76,19 @@ struct UmvBodies {
   engine::BodyId frame, fork, front_wheel, rear_wheel, boing_lower, boing_upper;
 };
 
+/// The collision shape of one body, centred on the body's origin and aligned with its frame
+/// (for recordings and replays).
+struct BodyShape {
+  enum class Kind { kBox, kWheel };
+  const char* name = "";
+  engine::BodyId body;
+  Kind kind = Kind::kBox;
+  /// kBox: full extents along the body's x, y, z [m]; kWheel: outer radius, width and tyre
+  /// tube radius [m], the axle along the body's y.
+  Vec3 size = Vec3::Zero();
+};
+inline constexpr int kNumBodies = 6;
+
 /// One simulated UMV in its own ODE world.
 class UmvSim {
  public:
@@ -130,6 +143,8 @@ class UmvSim {
   engine::World& world() { return *world_; }
   const engine::World& world() const { return *world_; }
   const UmvBodies& bodies() const { return bodies_; }
+  /// Every body's shape: frame, fork, front wheel, rear wheel, boing lower, boing upper.
+  const std::array<BodyShape, kNumBodies>& shapes() const { return shapes_; }
   /// The hinge of an actuator, and the passive front wheel's hinge.
   engine::JointId joint(Actuator a) const { return joints_[a]; }
   engine::JointId front_wheel_joint() const { return front_wheel_joint_; }
@@ -144,6 +159,7 @@ class UmvSim {
   UmvParams params_;
   std::unique_ptr<engine::World> world_;
   UmvBodies bodies_;
+  std::array<BodyShape, kNumBodies> shapes_{};
   std::array<engine::JointId, kNumActuators> joints_{};
   engine::JointId front_wheel_joint_;
   engine::WheelId front_wheel_, rear_wheel_;
@@ -155,8 +171,8 @@ class UmvSim {
     Vec3 position;
     Quat orientation;
   };
-  std::array<RefPose, 6> ref_{};
-  std::array<engine::MassProperties, 6> nominal_mass_{};
+  std::array<RefPose, kNumBodies> ref_{};
+  std::array<engine::MassProperties, kNumBodies> nominal_mass_{};
   Vec3 steer_axis_ = Vec3::UnitZ(), steer_point_ = Vec3::Zero();
   Vec3 boing_pivot_ = Vec3::Zero(), upper_pivot_ = Vec3::Zero();
 

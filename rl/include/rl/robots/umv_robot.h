@@ -30,6 +30,9 @@ class UmvRobot final : public Robot {
   void ReadJoints(std::span<double> positions, std::span<double> velocities) const override;
   void ReadPosture(std::span<double> posture) const override;
   void DefaultTargets(std::span<double> targets) const override;
+  std::vector<BodyShape> BodyShapes() const override;
+  void ReadBodyPoses(std::span<BodyPose> poses) const override;
+  std::vector<std::string> JointNames() const override;
 
   double MaxContactForce() const override { return max_contact_force_; }
   int JointLimitViolations() const override;

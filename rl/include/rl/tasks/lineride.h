@@ -170,6 +170,10 @@ class LineRideEnv final : public Env {
   const DrivingTracking& last_tracking() const { return tracking_; }
   Robot& robot() { return *robot_; }
   const Robot& robot() const { return *robot_; }
+  /// The trigger frame of the current (or last) stunt: the base position and heading when
+  /// it was triggered (world frame).
+  const Vec3& trigger_position() const { return trigger_position_; }
+  double trigger_yaw() const { return trigger_yaw_; }
   /// x_stunt and the trigger-frame orientation of the current base state.
   Vec3 StuntPosition() const;
   Quat StuntOrientation() const;
