@@ -23,6 +23,7 @@ void AddTrainCommand(CLI::App& app);   // train_cmd.cc
 void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
 void AddReportCommand(CLI::App& app);  // report_cmd.cc
 void AddReplayCommand(CLI::App& app);  // replay_cmd.cc
+void AddTrajoptCommand(CLI::App& guideline);  // trajopt_cmd.cc
 void AddServeCommand(CLI::App& app);   // serve_cmd.cc
 void AddDriveCommand(CLI::App& app);   // drive_cmd.cc
 void AddClientCommand(CLI::App& app, int& exit_code);  // client_cmd.cc
@@ -235,6 +236,7 @@ int main(int argc, char** argv) {
   auto* guideline_show_cmd = guideline_cmd->add_subcommand(
       "show", "Print a stunt's waypoints, arc lengths and key orientations");
   guideline_show_cmd->add_option("FILE", guideline_show_path, "stunt file (YAML)")->required();
+  AddTrajoptCommand(*guideline_cmd);
 
   AddExportCommand(app);
   AddTrainCommand(app);
@@ -254,6 +256,7 @@ int main(int argc, char** argv) {
     if (*show_cmd) return ParamsShow(show_path);
     if (*guideline_check_cmd) return GuidelineCheck(guideline_check_paths);
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
+    if (guideline_cmd->got_subcommand("trajopt")) return kExitOk;  // done by its callback
     if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval") ||
         app.got_subcommand("report") || app.got_subcommand("replay") ||
         app.got_subcommand("serve") || app.got_subcommand("drive"))

@@ -1,22 +1,23 @@
-# Backflip (provisional): a hand-drawn Hermite loop in the x-z plane. Forward, up and
-# backward over the top (0.8 m above standing height), down, then forward again, landing
-# about 0.6 m ahead of the trigger point. A later issue replaces this guideline with a
-# trajectory-optimized one (type: points, file: backflip.csv).
-# The base pitches backward (nose up) all the way round: upright at the start, then through
-# 90 (nose up), 180 (upside down) and 270 (nose down) degrees, in that order, wherever they
-# happen (a sequence), and upright again (360 = 0) at the end.
+# Backflip: a backward flip while moving forward. The guideline is the base path of the
+# two-mass model's optimal backflip (umv guideline trajopt, trajopt/): ride in at 1.5 m/s
+# while the boing crouches, push off (lift-off about 1.25 m in, near waypoint 5), turn over
+# backward in 0.6 s of flight (apex 0.94 m above the start), land 2.35 m ahead (near
+# waypoint 14) and roll on 0.4 m. Made by
+#   umv guideline trajopt --config configs/backflip_trajopt.yaml --out stunts/backflip.csv \
+#       --plot stunts/backflip_trajopt.svg
+# The base pitches backward (nose up) all the way round: upright before the push-off, then
+# through 90 (nose up), 180 (upside down) and 270 (nose down) degrees, in that order,
+# wherever they happen (a sequence), and upright again (360 = 0) rolling out.
 name: Backflip
-description: a backward flip while moving forward (provisional hand-drawn loop)
+description: a backward flip while moving forward (trajectory-optimized two-mass model)
 guideline:
-  type: hermite
-  # start, right side of the loop, top, left side, landing, end of the run-out
-  points:   [[0, 0, 0], [0.6, 0, 0.4], [0.35, 0, 0.8], [0.1, 0, 0.4], [0.6, 0, 0], [1.0, 0, 0]]
-  tangents: [[0.8, 0, 0], [0, 0, 0.8], [-0.8, 0, 0], [0, 0, -0.8], [0.8, 0, 0], [0.4, 0, 0]]
-  samples: 1000
+  type: points
+  file: backflip.csv
+  resample: true
 waypoints: 16
 margin: 0.30
 key_orientations:
-  - {waypoint: 1, pitch_deg: 0, threshold_deg: 30}     # upright when the flip starts
+  - {waypoint: 4, pitch_deg: 0, threshold_deg: 30}     # upright before the push-off
   - sequence: [{pitch_deg: 90}, {pitch_deg: 180}, {pitch_deg: 270}]
     advance_deg: 25     # a target counts as met within 25 degrees
     tolerance_deg: 8    # the angle to the current target may grow 8 degrees (noise)

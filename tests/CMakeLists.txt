@@ -26,6 +26,10 @@ if(UMV_BUILD_BENCHMARKS)
   set_tests_properties(bench_env_runs PROPERTIES LABELS smoke TIMEOUT 120)
 endif()
 
+# trajectory optimization (IPOPT): derivatives, invariants, a solve, the command
+umv_add_test(trajopt_test SOURCES trajopt_test.cc LIBS umv_trajopt)
+add_dependencies(trajopt_test umv)
+
 # learning on the real task: about a minute, labelled slow (skip locally with -LE slow)
 umv_add_test(learning_test SOURCES learning_test.cc LIBS umv_rl LABELS slow TIMEOUT 900)
 if(UMV_BUILD_BENCHMARKS)

@@ -311,7 +311,7 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
       KeyOrientationKind::kPosition, KeyOrientationKind::kSequence, KeyOrientationKind::kSequence,
       KeyOrientationKind::kSequence, KeyOrientationKind::kPosition};
   for (std::size_t i = 0; i < kinds.size(); ++i) EXPECT_EQ(flip.key_orientations[i].kind, kinds[i]);
-  EXPECT_EQ(flip.key_orientations.front().waypoint, 0);
+  EXPECT_EQ(flip.key_orientations.front().waypoint, 3);
   EXPECT_EQ(flip.key_orientations.back().waypoint, 15);
   for (int j = 1; j <= 3; ++j) {
     const KeyOrientation& k = flip.key_orientations[static_cast<std::size_t>(j)];
@@ -323,7 +323,7 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
     EXPECT_NEAR(k.tolerance, 8 * kDeg, 1e-12);
     EXPECT_EQ(k.rpy_deg.y(), 90.0 * j);  // as written, for display
   }
-  EXPECT_NEAR(MaxZ(flip), 0.8, 1e-3);
+  EXPECT_NEAR(MaxZ(flip), 0.944, 1e-3);  // backflip.csv: the trajectory optimizer's apex
 }
 
 // Runs the umv binary (path from CTest's UMV_BINARY); returns exit code, stdout and stderr.
@@ -337,7 +337,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (16 waypoints, 1.885 m, 1 key orientations)\n"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 3.045 m, 5 key orientations)\n"),
+  EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 4.115 m, 5 key orientations)\n"),
             std::string::npos)
       << r.out;
   for (const auto& path : kShipped) EXPECT_NE(r.out.find(path + ": ok ("), std::string::npos);
