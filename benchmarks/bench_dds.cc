@@ -3,7 +3,9 @@
 //   1. real time (50 Hz): sends driving commands at random moments and times each until the
 //      first state that has it in effect (this includes waiting for the next 20 ms step);
 //   2. --fast (no pacing): the same latency, dominated by DDS and one policy step, and the
-//      states per second the client receives against those the service published.
+//      states per second the client receives against those the service published;
+// each with DDS-Security off and on (a folder made by umv security init, authentication,
+// access control and AES-GCM encryption of everything), in the same run.
 // Usage: bench_dds [--policy FILE] [--umv PATH] [--domain N] [--seconds S]
 #include <fmt/core.h>
 #include <signal.h>
@@ -42,16 +44,18 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 Figures Measure(const std::string& umv, const std::string& policy, int domain, bool fast,
-                double seconds) {
+                double seconds, const std::string& security) {
   std::vector<std::string> argv{
       umv, "serve", "--policy", policy, "--domain", std::to_string(domain), "--quiet"};
   if (fast) argv.push_back("--fast");
+  if (!security.empty()) argv.insert(argv.end(), {"--security", security});
   service::ChildProcess serve(argv, "/tmp/bench_dds_serve.log");
   service::ClientConfig config;
   config.transport.domain = domain;
   config.state_depth = 256;
+  if (!security.empty()) config.transport.security = {security, "bench"};
   service::ServiceClient client(config);
-  if (!client.WaitForService(20s))
+  if (!client.WaitForService(40s))
     throw std::runtime_error("no service (see /tmp/bench_dds_serve.log)");
   std::this_thread::sleep_for(500ms);  // past discovery
 
@@ -134,14 +138,19 @@ int main(int argc, char** argv) {
   try {
     fmt::print("bench_dds: umv serve over UDPv4 on 127.0.0.1, {} s per mode, policy {}\n", seconds,
                policy);
-    fmt::print("{:<22} {:>8} {:>12} {:>10} {:>10} {:>14} {:>16}\n", "mode", "samples",
+    const std::string pki = "/tmp/bench_dds_pki";
+    if (std::system((umv + " security init " + pki + " --clients bench --force > /dev/null").c_str()) != 0)
+      throw std::runtime_error("umv security init " + pki + " failed");
+    fmt::print("{:<22} {:<9} {:>8} {:>12} {:>10} {:>10} {:>14} {:>16}\n", "mode", "security", "samples",
                "median [ms]", "p99 [ms]", "max [ms]", "states/s recv", "states/s publ");
-    for (const bool fast : {false, true}) {
-      const Figures f = Measure(umv, policy, domain + (fast ? 1 : 0), fast, seconds);
-      fmt::print("{:<22} {:>8} {:>12.3f} {:>10.3f} {:>10.3f} {:>14.0f} {:>16.0f}\n",
-                 fast ? "fast (no pacing)" : "real time (50 Hz)", f.samples, f.median_ms, f.p99_ms,
-                 f.max_ms, f.states_per_s, f.published_per_s);
-    }
+    int d = domain;
+    for (const bool fast : {false, true})
+      for (const bool secure : {false, true}) {
+        const Figures f = Measure(umv, policy, d++, fast, seconds, secure ? pki : "");
+        fmt::print("{:<22} {:<9} {:>8} {:>12.3f} {:>10.3f} {:>10.3f} {:>14.0f} {:>16.0f}\n",
+                   fast ? "fast (no pacing)" : "real time (50 Hz)", secure ? "on" : "off", f.samples,
+                   f.median_ms, f.p99_ms, f.max_ms, f.states_per_s, f.published_per_s);
+      }
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 1;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "security_options.h"
 #include "common/fields.h"
 #include "service/client.h"
 #include "service/script.h"
@@ -62,6 +63,7 @@ void AddClientCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--domain", o->client.transport.domain, "DDS domain id of the service")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
+  AddSecurityOptions(cmd, o->client.transport.security, false);
   cmd->add_flag("--network", o->client.transport.network,
                 "use every network interface (as umv serve --network)");
   cmd->add_option("--profile", o->client.transport.profile_xml, "Fast DDS XML profiles file")

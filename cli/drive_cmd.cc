@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 
+#include "security_options.h"
 #include "common/fields.h"
 #include "service/client.h"
 
@@ -236,6 +237,7 @@ void AddDriveCommand(CLI::App& app) {
   cmd->add_option("--domain", o->client.transport.domain, "DDS domain id of the service")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
+  AddSecurityOptions(cmd, o->client.transport.security, false);
   cmd->add_flag("--network", o->client.transport.network, "use every network interface");
   cmd->add_option("--profile", o->client.transport.profile_xml, "Fast DDS XML profiles file")
       ->check(CLI::ExistingFile);

@@ -24,6 +24,7 @@ void AddEvalCommand(CLI::App& app);    // eval_cmd.cc
 void AddReportCommand(CLI::App& app);  // report_cmd.cc
 void AddReplayCommand(CLI::App& app);  // replay_cmd.cc
 void AddTrajoptCommand(CLI::App& guideline);  // trajopt_cmd.cc
+void AddSecurityCommand(CLI::App& app);        // security_cmd.cc
 void AddServeCommand(CLI::App& app);   // serve_cmd.cc
 void AddDriveCommand(CLI::App& app);   // drive_cmd.cc
 void AddClientCommand(CLI::App& app, int& exit_code);  // client_cmd.cc
@@ -244,6 +245,7 @@ int main(int argc, char** argv) {
   AddReportCommand(app);
   AddReplayCommand(app);
   AddServeCommand(app);
+  AddSecurityCommand(app);
   AddDriveCommand(app);
   int client_code = kExitOk;
   AddClientCommand(app, client_code);
@@ -258,7 +260,7 @@ int main(int argc, char** argv) {
     if (*guideline_show_cmd) return GuidelineShow(guideline_show_path);
     if (guideline_cmd->got_subcommand("trajopt")) return kExitOk;  // done by its callback
     if (app.got_subcommand("export") || app.got_subcommand("train") || app.got_subcommand("eval") ||
-        app.got_subcommand("report") || app.got_subcommand("replay") ||
+        app.got_subcommand("report") || app.got_subcommand("replay") || app.got_subcommand("security") ||
         app.got_subcommand("serve") || app.got_subcommand("drive"))
       return kExitOk;  // done by their callbacks
     if (app.got_subcommand("client")) return client_code;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "security_options.h"
 #include "service/deployment.h"
 #include "service/server.h"
 
@@ -46,6 +47,14 @@ void RunServe(const ServeOptions& o) {
                   : o.server.transport.network ? "network transports (all interfaces)"
                                                : "UDPv4 on 127.0.0.1",
                   stunts));
+  if ((o.server.transport.network || !o.server.transport.profile_xml.empty()) &&
+      !o.server.transport.security.enabled())
+    Say("umv serve: WARNING: serving beyond loopback without DDS-Security: anyone on the network "
+        "can drive the robot and trigger stunts (umv security init DIR --clients NAME, then "
+        "--security DIR)");
+  else if (o.server.transport.security.enabled())
+    Say("umv serve: DDS-Security on (" + o.server.transport.security.dir + ", as " +
+        o.server.transport.security.name + "): authenticated, access-controlled, encrypted");
   Say(fmt::format(
       "umv serve: driving commands accepted in speed [{}, {}] m/s, yaw rate [{}, {}] "
       "rad/s, boing [{}, {}] rad; {}; ready",
@@ -80,6 +89,7 @@ void AddServeCommand(CLI::App& app) {
   cmd->add_option("--domain", o->server.transport.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
+  AddSecurityOptions(cmd, o->server.transport.security, true);
   cmd->add_flag("--network", o->server.transport.network,
                 "use every network interface (Fast DDS's default transports, multicast "
                 "discovery) instead of UDP on 127.0.0.1");

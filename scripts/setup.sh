@@ -16,6 +16,7 @@ PACKAGES=(
   libbenchmark-dev                             # benchmarks
   libonnx-dev libprotobuf-dev                  # umv export --onnx (rl/src/onnx_export.cc)
   coinor-libipopt-dev                          # umv guideline trajopt (trajopt/): IPOPT
+  openssl                                      # umv security init (service/security.cc)
   python3-onnx python3-numpy                   # its test: ONNX checker, numpy evaluation
   chromium                                     # umv report's test renders the HTML headless
   libmujoco-dev libqhull-dev                   # MuJoCo: comparison benchmark only (its CMake

@@ -67,8 +67,28 @@ struct ServiceClient::Impl {
                                                  ResultReaderQos(), &result_listener);
     status_reader = sub->create_datareader(participant.GetTopic(kStatusTopic, kStatusType),
                                                  StatusReaderQos(), &status_listener);
-    if (!drive_writer || !stunt_writer || !state_reader || !result_reader || !status_reader)
-      throw std::runtime_error("Fast DDS could not create the client's readers and writers");
+    if (!state_reader || !result_reader || !status_reader)
+      throw std::runtime_error("Fast DDS could not create the client's readers" +
+                               std::string(c.transport.security.enabled()
+                                               ? " (does the identity '" + c.transport.security.name +
+                                                     "' have a grant to read?)"
+                                               : ""));
+    if (!drive_writer || !stunt_writer) {
+      // access control refused the writers: an observer, who may only watch
+      if (!c.transport.security.enabled())
+        throw std::runtime_error("Fast DDS could not create the client's writers");
+      if (drive_writer) pub->delete_datawriter(drive_writer);
+      if (stunt_writer) pub->delete_datawriter(stunt_writer);
+      drive_writer = stunt_writer = nullptr;
+      observer = c.transport.security.name;
+    }
+  }
+
+  void CheckMayCommand() const {
+    if (!observer.empty())
+      throw std::runtime_error("identity '" + observer +
+                               "' may not command the service (DDS access control refused its "
+                               "writers: an observer); use a client identity");
   }
 
   void Changed() {
@@ -143,6 +163,7 @@ struct ServiceClient::Impl {
   // listeners outlive the participant (declared before it: destroyed after it)
   Listener state_listener, result_listener, status_listener;
   Participant participant;
+  std::string observer;  // the identity when access control allows reading only
   fdds::DataWriter* drive_writer = nullptr;
   fdds::DataWriter* stunt_writer = nullptr;
   fdds::DataReader* state_reader = nullptr;
@@ -154,14 +175,19 @@ ServiceClient::ServiceClient(const ClientConfig& config) : impl_(std::make_uniqu
 ServiceClient::~ServiceClient() = default;
 
 const std::string& ServiceClient::client_id() const { return impl_->client_id; }
+bool ServiceClient::may_command() const { return impl_->observer.empty(); }
 
 bool ServiceClient::WaitForService(Clock::duration timeout) {
   const Clock::time_point deadline = Clock::now() + timeout;
   for (;;) {
     // commands reach the service, its statuses and results reach us, and something came
     fdds::PublicationMatchedStatus drive{}, stunt{};
-    impl_->drive_writer->get_publication_matched_status(drive);
-    impl_->stunt_writer->get_publication_matched_status(stunt);
+    if (impl_->observer.empty()) {
+      impl_->drive_writer->get_publication_matched_status(drive);
+      impl_->stunt_writer->get_publication_matched_status(stunt);
+    } else {
+      drive.current_count = stunt.current_count = 1;  // an observer sends nothing
+    }
     fdds::SubscriptionMatchedStatus result{}, status{};
     impl_->result_reader->get_subscription_matched_status(result);
     impl_->status_reader->get_subscription_matched_status(status);
@@ -180,6 +206,7 @@ bool ServiceClient::WaitForService(Clock::duration timeout) {
 
 std::uint64_t ServiceClient::SendDrive(double speed, double yaw_rate, double rho_upper,
                                        double rho_lower) {
+  impl_->CheckMayCommand();
   linerides::DriveCommand c;
   c.client_id(impl_->client_id);
   c.speed(speed);
@@ -205,6 +232,7 @@ std::string ServiceClient::SendStunt(const std::string& stunt) {
 }
 
 void ServiceClient::SendStunt(const std::string& stunt, const std::string& request_id) {
+  impl_->CheckMayCommand();
   linerides::StuntCommand c;
   c.client_id(impl_->client_id);
   c.request_id(request_id);

@@ -73,6 +73,9 @@ fdds::DomainParticipantQos ParticipantQos(const TransportOptions& options,
     }
   }
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
+  if (options.security.enabled())
+    for (const auto& [key, value] : SecurityProperties(options.security))
+      qos.properties().properties().emplace_back(key, value);
   qos.name(name);
   return qos;
 }

@@ -47,6 +47,9 @@ class ServiceClient {
   /// readers its writers, and a state or status of the service arrived (discovery complete
   /// both ways). False on timeout.
   bool WaitForService(Clock::duration timeout);
+  /// False for an observer: with DDS-Security, access control refused its command writers;
+  /// SendDrive and SendStunt then throw std::runtime_error.
+  bool may_command() const;
 
   /// Sends a driving command with the next sequence number, which it returns.
   std::uint64_t SendDrive(double speed, double yaw_rate, double rho_upper, double rho_lower);

@@ -11,6 +11,8 @@
 #include <memory>
 #include <string>
 
+#include "service/security.h"
+
 namespace service {
 
 /// Fast DDS's DDS namespace. (Not `dds`: the headers declare a global `namespace dds`.)
@@ -38,6 +40,7 @@ struct TransportOptions {
   std::string profile_xml;  ///< an XML profiles file whose default participant profile is used
                             ///< (transports, discovery); overrides `network`
   int participant_id = -1;  ///< RTPS participant id (ports); -1: the lowest free one
+  SecurityOptions security; ///< DDS-Security (service/security.h); off when its dir is empty
 };
 
 /// The participant QoS of `options`: by default UDPv4 restricted to 127.0.0.1, unicast
