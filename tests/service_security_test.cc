@@ -137,6 +137,14 @@ TEST_F(SecurityTest, BadSetUpsAreNamedWithTheFile) {
   MakeExpired(dir, "old");
   EXPECT_NE(message(dir, "old").find("old.crt: the certificate has expired"), std::string::npos)
       << message(dir, "old");
+  // a certificate of the right CA whose subject has no grant
+  const std::string d = dir.string() + "/";
+  const std::string zed = "openssl ecparam -name prime256v1 -genkey -noout -out " + d + "zed.key && openssl req -new -key " +
+                          d + "zed.key -subj /O=LineRides-CPU/CN=zed -out " + d + "zed.csr && openssl x509 -req -in " + d +
+                          "zed.csr -CA " + d + "ca.crt -CAkey " + d + "ca.key -CAcreateserial -days 5 -out " + d +
+                          "zed.crt 2>/dev/null";
+  ASSERT_EQ(std::system(zed.c_str()), 0);
+  EXPECT_NE(message(dir, "zed").find("no grant for CN=zed,O=LineRides-CPU"), std::string::npos) << message(dir, "zed");
   // tampered permissions: the signed text changed
   std::string p = Slurp(dir / "permissions.p7s");
   p.replace(p.find("<default>DENY</default>"), 23, "<default>ALLOW</default>");
@@ -148,6 +156,19 @@ TEST_F(SecurityTest, BadSetUpsAreNamedWithTheFile) {
                                   std::to_string(Domain(0)) + " --security " + dir.string());
   EXPECT_EQ(r.code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("permissions.p7s: its signature does not verify"), std::string::npos) << r.err;
+}
+
+TEST_F(SecurityTest, ServingBeyondLoopbackWithoutSecurityWarns) {
+  const fs::path log = root_ / "network.log";
+  service::ChildProcess serve({std::getenv("UMV_BINARY"), "serve", "--policy", "policies/minihop/policy.bin",
+                               "--domain", std::to_string(Domain(2)), "--network"},
+                              log.string());
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (Slurp(log).find("ready") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(100ms);
+  serve.Signal(SIGTERM);
+  serve.Wait(10s);
+  EXPECT_NE(Slurp(log).find("WARNING: serving beyond loopback without DDS-Security"), std::string::npos) << Slurp(log);
 }
 
 service::ClientConfig Config(int domain, const fs::path& dir, const std::string& name, bool check = true) {
