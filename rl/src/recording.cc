@@ -437,6 +437,7 @@ Recording ReadRecording(const std::string& path) {
         }
       } else if (type == "episode_end") {
         const int frames = rd.Int(j, "frames");
+        if (ep->frames.empty()) rd.Fail("an episode without frames");
         if (frames != static_cast<int>(ep->frames.size()))
           rd.Fail(fmt::format("the episode counts {} frames, the file has {}", frames, ep->frames.size()));
         ep->end_reason = rd.String(j, "reason");
