@@ -36,6 +36,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+# MPI is optional: on when Open MPI is found (Debian's libopenmpi-dev, openmpi-bin),
+# off with -DUMV_WITH_MPI=OFF; without it everything runs single-process
+option(UMV_WITH_MPI "data-parallel training over MPI when it is found" ON)
+if(UMV_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/fields.h"
+#include "rl/distributed.h"
 #include "rl/guideline.h"
 #include "umv_model/params.h"
 #include "umv_model/scripted.h"
@@ -196,7 +197,7 @@ int Sim(const SimOptions& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int Run(int argc, char** argv) {
   CLI::App app{"LineRides-CPU: line-guided stunts for the UMV bicycle robot, on a CPU"};
   app.require_subcommand(1);
 
@@ -271,8 +272,27 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {
+    // data-parallel: one rank that cannot go on ends the job, or the others wait forever
+    if (rl::Communicator::World().distributed()) rl::Communicator::World().Abort(e.what());
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitFailure;
   }
   return kExitFailure;
+}
+
+// Under mpirun (rl/distributed.h) `umv train` runs data-parallel on every rank, rank 0 alone
+// printing and writing; any other verb runs on rank 0 alone.
+int main(int argc, char** argv) {
+  rl::InitDistributed(argc, argv);
+  const rl::Communicator& world = rl::Communicator::World();
+  int code = kExitOk;
+  if (!world.distributed()) {
+    code = Run(argc, argv);
+  } else {
+    const bool train = argc >= 2 && std::string(argv[1]) == "train";
+    if (world.rank() != 0 && train && std::freopen("/dev/null", "w", stdout) == nullptr) return kExitFailure;
+    if (world.rank() == 0 || train) code = Run(argc, argv);
+  }
+  rl::FinalizeDistributed();
+  return code;
 }

@@ -42,6 +42,7 @@ std::string Duration(double s) {
 
 void RunTrain(const TrainOptions& o) {
   const bool resuming = !o.resume.empty();
+  const bool writer = rl::Communicator::World().rank() == 0;
   if (resuming && (!o.stunt.empty() || !o.out.empty()))
     throw common::ConfigError("umv train: --resume DIR continues a run; do not give --stunt or --out");
   if (!resuming && (o.stunt.empty() || o.out.empty()))
@@ -74,8 +75,9 @@ void RunTrain(const TrainOptions& o) {
     params_file = j.value("params", std::string());
     config = rl::LoadTrainConfig(dir + "/config.yaml");
   } else {
-    if (fs::exists(dir + "/checkpoint.bin") || fs::exists(dir + "/run.json") ||
-        fs::exists(dir + "/log.jsonl"))
+    // data-parallel: rank 0 alone checks and writes the run's files
+    if (writer && (fs::exists(dir + "/checkpoint.bin") || fs::exists(dir + "/run.json") ||
+                   fs::exists(dir + "/log.jsonl")))
       throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
                                 " or choose another --out");
     config = rl::LoadTrainConfig(o.config);
@@ -106,8 +108,12 @@ void RunTrain(const TrainOptions& o) {
       fmt::print("networks and normalizers from {}/checkpoint.bin\n", o.init_from);
     }
     nlohmann::json run = {{"stunt", stunt}, {"params", params_file}, {"init_from", o.init_from}};
-    common::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
+    if (writer) common::WriteFileAtomic(dir + "/run.json", run.dump(2) + "\n");
   }
+  const int ranks = rl::Communicator::World().size();
+  if (ranks > 1)
+    fmt::print("data-parallel over {} MPI ranks: {} envs each, {} in all\n", ranks, r.num_envs,
+               ranks * r.num_envs);
   fmt::print("training {} on {} envs, {} threads, {} iterations of {} steps; log {}/log.jsonl\n",
              runner.ExportPolicy().stunt, r.num_envs, r.threads, r.iterations,
              config.ppo.steps_per_env, dir);

@@ -25,6 +25,15 @@ target_link_libraries(umv_rl PUBLIC umv_model umv_common Eigen3::Eigen Threads::
                              PRIVATE yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 umv_set_warnings(umv_rl)
 
+# data-parallel training over MPI (rl/distributed.h), when the top level found it
+if(MPI_CXX_FOUND)
+  target_link_libraries(umv_rl PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(umv_rl PRIVATE UMV_HAVE_MPI=1)
+  message(STATUS "MPI found: mpirun -np K umv train ... trains data-parallel")
+else()
+  message(STATUS "MPI not used: training and evaluation run single-process")
+endif()
+
 # ONNX export (rl/src/onnx_export.cc): Debian's libonnx-dev ships a CMake config whose
 # onnx_proto target links protobuf::libprotobuf (from CMake's FindProtobuf) and sets
 # ONNX_ML=1 and ONNX_NAMESPACE=onnx (it ships onnx-ml.pb.h only); onnx adds the checker

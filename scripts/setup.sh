@@ -17,6 +17,7 @@ PACKAGES=(
   libonnx-dev libprotobuf-dev                  # umv export --onnx (rl/src/onnx_export.cc)
   coinor-libipopt-dev                          # umv guideline trajopt (trajopt/): IPOPT
   openssl                                      # umv security init (service/security.cc)
+  libopenmpi-dev openmpi-bin                   # mpirun -np K umv train (rl/distributed.h)
   python3-onnx python3-numpy                   # its test: ONNX checker, numpy evaluation
   chromium                                     # umv report's test renders the HTML headless
   libmujoco-dev libqhull-dev                   # MuJoCo: comparison benchmark only (its CMake

@@ -30,6 +30,21 @@ endif()
 umv_add_test(trajopt_test SOURCES trajopt_test.cc LIBS umv_trajopt)
 add_dependencies(trajopt_test umv)
 
+# data-parallel PPO over MPI: 2 ranks (oversubscribed on a small machine) against one process
+if(TARGET MPI::MPI_CXX AND MPIEXEC_EXECUTABLE)
+  add_executable(mpi_ppo_test mpi_ppo_test.cc)
+  target_link_libraries(mpi_ppo_test PRIVATE umv_rl GTest::gtest)
+  umv_set_warnings(mpi_ppo_test)
+  add_test(NAME mpi_ppo_test COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root -np 2
+                                     $<TARGET_FILE:mpi_ppo_test> --gtest_color=no)
+  set_tests_properties(mpi_ppo_test PROPERTIES LABELS unit TIMEOUT 120)
+  # mpirun -np 2 umv train: one log, a killed rank ends the job, resume single and over MPI
+  add_test(NAME umv_mpi_train COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_train_test.sh
+                                      $<TARGET_FILE:umv> ${MPIEXEC_EXECUTABLE}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(umv_mpi_train PROPERTIES LABELS unit TIMEOUT 300)
+endif()
+
 # learning on the real task: about a minute, labelled slow (skip locally with -LE slow)
 umv_add_test(learning_test SOURCES learning_test.cc LIBS umv_rl LABELS slow TIMEOUT 900)
 if(UMV_BUILD_BENCHMARKS)

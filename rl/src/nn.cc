@@ -146,6 +146,26 @@ void Normalizer::Update(const MatF& x) {
   const Eigen::VectorXd batch_mean = xd.rowwise().mean();
   const Eigen::VectorXd batch_var =
       (xd.colwise() - batch_mean).array().square().rowwise().sum() / n;
+  Merge(batch_mean, batch_var, n);
+}
+
+void Normalizer::Update(const MatF& x, const Communicator& comm) {
+  if (!comm.distributed()) return Update(x);
+  // two passes over the union of the ranks' columns, as Update does over one batch
+  const Eigen::MatrixXd xd = x.cast<double>();
+  Eigen::VectorXd sum(xd.rows() + 1);
+  sum.head(xd.rows()) = xd.rowwise().sum();
+  sum(xd.rows()) = static_cast<double>(xd.cols());
+  comm.Sum(std::span<double>(sum.data(), static_cast<std::size_t>(sum.size())));
+  const double n = sum(xd.rows());
+  if (n == 0.0) return;
+  const Eigen::VectorXd batch_mean = sum.head(xd.rows()) / n;
+  Eigen::VectorXd sq = (xd.colwise() - batch_mean).array().square().rowwise().sum();
+  comm.Sum(std::span<double>(sq.data(), static_cast<std::size_t>(sq.size())));
+  Merge(batch_mean, sq / n, n);
+}
+
+void Normalizer::Merge(const Eigen::VectorXd& batch_mean, const Eigen::VectorXd& batch_var, double n) {
   if (count_ == 0.0) {
     mean_ = batch_mean;
     var_ = batch_var;

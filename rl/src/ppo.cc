@@ -149,6 +149,16 @@ Ppo::Ppo(int num_envs, int num_obs, int num_privileged, int num_actions, const P
   returns_.resize(cap);
 }
 
+void Ppo::SetDistributed(const Communicator& comm, int first_env, std::uint64_t seed) {
+  comm_ = &comm;
+  env_rngs_.clear();
+  for (int n = 0; n < num_envs_; ++n)
+    env_rngs_.emplace_back(DeriveSeed(seed, 0xA11, static_cast<std::uint64_t>(first_env + n)));
+  comm.Broadcast(model_.actor.params());
+  comm.Broadcast(model_.critic.params());
+  comm.Broadcast(std::span<float>(model_.log_std.data(), static_cast<std::size_t>(model_.log_std.size())));
+}
+
 void Ppo::NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm,
                         MatF& out) const {
   out = RowMajorMap(rows.data(), width, static_cast<Eigen::Index>(rows.size()) / width);
@@ -167,8 +177,13 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
   raw_critic.topRows(no) = raw_obs;
   raw_critic.bottomRows(np) = RowMajorMap(privileged.data(), np, N);
   if (config_.normalize_observations) {
-    model_.actor_normalizer.Update(raw_obs);
-    model_.critic_normalizer.Update(raw_critic);
+    if (comm_) {
+      model_.actor_normalizer.Update(raw_obs, *comm_);
+      model_.critic_normalizer.Update(raw_critic, *comm_);
+    } else {
+      model_.actor_normalizer.Update(raw_obs);
+      model_.critic_normalizer.Update(raw_critic);
+    }
     model_.actor_normalizer.Apply(raw_obs);
     model_.critic_normalizer.Apply(raw_critic);
   }
@@ -189,12 +204,14 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
     }
   });
 
-  // sample a = mean + std * eps, in environment order (one random stream)
+  // sample a = mean + std * eps, in environment order (one random stream, or one per
+  // environment when data-parallel)
   const VecF std_dev = model_.log_std.array().exp();
   MatF a(na, N);
-  for (int n = 0; n < N; ++n)
-    for (int k = 0; k < na; ++k)
-      a(k, n) = mean(k, n) + std_dev(k) * static_cast<float>(rng_.Normal());
+  for (int n = 0; n < N; ++n) {
+    Rng& rng = env_rngs_.empty() ? rng_ : env_rngs_[static_cast<std::size_t>(n)];
+    for (int k = 0; k < na; ++k) a(k, n) = mean(k, n) + std_dev(k) * static_cast<float>(rng.Normal());
+  }
   if (!a.allFinite() || !std_dev.allFinite())
     throw NonFiniteError(!std_dev.allFinite() ? "the action std is not finite"
                                               : "an action is not finite (the actor's output)");
@@ -239,11 +256,15 @@ void Ppo::ComputeReturns(std::span<const float> obs, std::span<const float> priv
              config_.lambda, std::span<float>(advantages_).first(used),
              std::span<float>(returns_).first(used));
   if (config_.normalize_advantages && used > 1) {
-    double mean = 0.0, sq = 0.0;
-    for (std::size_t k = 0; k < used; ++k) mean += advantages_[k];
-    mean /= static_cast<double>(used);
+    // over every rank's rollout when data-parallel
+    double sums[2] = {0.0, static_cast<double>(used)};
+    for (std::size_t k = 0; k < used; ++k) sums[0] += advantages_[k];
+    if (comm_) comm_->Sum(sums);
+    const double mean = sums[0] / sums[1];
+    double sq = 0.0;
     for (std::size_t k = 0; k < used; ++k) sq += (advantages_[k] - mean) * (advantages_[k] - mean);
-    const double std_dev = std::sqrt(sq / static_cast<double>(used - 1)) + 1e-8;
+    if (comm_) comm_->Sum(std::span<double>(&sq, 1));
+    const double std_dev = std::sqrt(sq / (sums[1] - 1.0)) + 1e-8;
     for (std::size_t k = 0; k < used; ++k)
       advantages_[k] = static_cast<float>((advantages_[k] - mean) / std_dev);
   }
@@ -397,6 +418,19 @@ PpoStats Ppo::Update() {
       const MiniBatch batch =
           Gather(std::span<const int>(indices).subspan(static_cast<std::size_t>(start), static_cast<std::size_t>(mb)));
       PpoLoss loss = EvaluateLoss(batch);
+      if (comm_ && comm_->distributed()) {
+        // the mean gradient and KL over the ranks' mini-batches (equal sizes)
+        std::vector<float> flat;
+        for (const auto* g : {&loss.actor_grad, &loss.critic_grad, &loss.log_std_grad})
+          flat.insert(flat.end(), g->begin(), g->end());
+        comm_->Sum(flat);
+        const float inv = 1.0f / static_cast<float>(comm_->size());
+        std::size_t at = 0;
+        for (auto* g : {&loss.actor_grad, &loss.critic_grad, &loss.log_std_grad})
+          for (float& v : *g) v = flat[at++] * inv;
+        comm_->Sum(std::span<double>(&loss.kl, 1));
+        loss.kl /= comm_->size();
+      }
       if (!std::isfinite(loss.total) || !AllFinite(loss.actor_grad) ||
           !AllFinite(loss.critic_grad) || !AllFinite(loss.log_std_grad))
         throw NonFiniteError(!std::isfinite(loss.total) ? "the PPO loss is not finite"

@@ -124,10 +124,16 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
         return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(params), stunt, task,
                                              options);
       },
-      r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5));
+      r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5), comm_.rank() * r.num_envs);
   ppo_ = std::make_unique<Ppo>(r.num_envs, envs_->num_obs(), envs_->num_privileged(),
                                envs_->num_actions(), config_.ppo,
                                DeriveSeed(static_cast<std::uint64_t>(r.seed), 0x9F), r.threads);
+  if (comm_.distributed()) {
+    if (IsBaseline(config_.task))
+      throw common::ConfigError("task.method wasabi: the baseline trains single-process only (run "
+                                "it without mpirun)");
+    ppo_->SetDistributed(comm_, comm_.rank() * r.num_envs, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xA7));
+  }
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
   level_ = config_.task.curriculum.height_start;
   envs_->SetDifficulty(level_);
@@ -163,6 +169,7 @@ void OnPolicyRunner::UpdateCurriculum(const IterationLog& log) {
 IterationLog OnPolicyRunner::RunIteration() {
   using Clock = std::chrono::steady_clock;
   IterationLog log;
+  const double comm_s0 = comm_.comm_seconds(), comm_b0 = comm_.comm_bytes();
   log.mean_terms.assign(kNumRewardTerms, 0.0);
   const auto t0 = Clock::now();
   double style_sum = 0.0;
@@ -192,9 +199,23 @@ IterationLog OnPolicyRunner::RunIteration() {
   }
   const auto t2 = Clock::now();
 
-  // the iteration's numbers
-  const std::int64_t steps =
-      static_cast<std::int64_t>(config_.ppo.steps_per_env) * config_.runner.num_envs;
+  // the iteration's numbers (of the whole job when data-parallel)
+  if (comm_.distributed()) {
+    std::vector<double> sums{static_cast<double>(log.episodes), log.mean_return, log.mean_length,
+                             static_cast<double>(log.stunts_triggered),
+                             static_cast<double>(log.stunts_succeeded), static_cast<double>(log.falls)};
+    sums.insert(sums.end(), log.mean_terms.begin(), log.mean_terms.end());
+    comm_.Sum(sums);
+    log.episodes = static_cast<int>(sums[0]);
+    log.mean_return = sums[1];
+    log.mean_length = sums[2];
+    log.stunts_triggered = static_cast<int>(sums[3]);
+    log.stunts_succeeded = static_cast<int>(sums[4]);
+    log.falls = static_cast<int>(sums[5]);
+    std::copy(sums.begin() + 6, sums.end(), log.mean_terms.begin());
+  }
+  const std::int64_t steps = static_cast<std::int64_t>(config_.ppo.steps_per_env) *
+                             config_.runner.num_envs * comm_.size();
   env_steps_ += steps;
   ++iteration_;
   log.iteration = iteration_;
@@ -211,15 +232,21 @@ IterationLog OnPolicyRunner::RunIteration() {
       log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
   UpdateCurriculum(log);
   log.curriculum_level = level_;
+  log.comm_s = comm_.comm_seconds() - comm_s0;
+  log.comm_bytes = comm_.comm_bytes() - comm_b0;
   return log;
 }
 
 void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
                            const std::function<void(const IterationLog&)>& on_iteration) {
   const auto start = std::chrono::steady_clock::now();
-  common::WriteFileAtomic(dir_ + "/config.yaml", FormatTrainConfig(config_));
-  std::ofstream log_file(dir_ + "/log.jsonl", std::ios::app);
-  if (!log_file) throw std::runtime_error(dir_ + "/log.jsonl: cannot write the training log");
+  const bool writer = comm_.rank() == 0;  // data-parallel: rank 0 alone writes
+  std::ofstream log_file;
+  if (writer) {
+    common::WriteFileAtomic(dir_ + "/config.yaml", FormatTrainConfig(config_));
+    log_file.open(dir_ + "/log.jsonl", std::ios::app);
+    if (!log_file) throw std::runtime_error(dir_ + "/log.jsonl: cannot write the training log");
+  }
   const auto& names = RewardTermNames();
   while (iteration_ < config_.runner.iterations) {
     const IterationLog it = RunIteration();
@@ -247,6 +274,11 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["ppo/learning_rate"] = it.ppo.learning_rate;
     j["ppo/grad_norm"] = it.ppo.grad_norm;
     j["ppo/mean_std"] = it.ppo.mean_std;
+    if (comm_.distributed()) {
+      j["mpi/ranks"] = comm_.size();
+      j["mpi/comm_s"] = it.comm_s;
+      j["mpi/comm_bytes"] = it.comm_bytes;
+    }
     if (critic_) {
       j["wasabi/style_reward"] = it.style_reward;
       j["wasabi/critic_loss"] = it.critic.total;
@@ -254,16 +286,21 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
       j["wasabi/d_reference"] = it.critic.d_reference;
       j["wasabi/d_policy"] = it.critic.d_policy;
     }
-    log_file << j.dump() << "\n" << std::flush;
-    if (on_iteration) on_iteration(it);
+    if (writer) log_file << j.dump() << "\n" << std::flush;
+    if (on_iteration && writer) on_iteration(it);
 
     const bool periodic = iteration_ % config_.runner.checkpoint_every == 0;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const bool out_of_time =
-        config_.runner.time_budget_s > 0 && elapsed >= config_.runner.time_budget_s;
-    const bool stopped = stop != nullptr && stop->load();
-    if (periodic || out_of_time || stopped || iteration_ == config_.runner.iterations) {
+    bool out_of_time = config_.runner.time_budget_s > 0 && elapsed >= config_.runner.time_budget_s;
+    bool stopped = stop != nullptr && stop->load();
+    if (comm_.distributed()) {  // every rank stops at the same iteration
+      double flags[2] = {out_of_time ? 1.0 : 0.0, stopped ? 1.0 : 0.0};
+      comm_.Sum(flags);
+      out_of_time = flags[0] > 0.0;
+      stopped = flags[1] > 0.0;
+    }
+    if (writer && (periodic || out_of_time || stopped || iteration_ == config_.runner.iterations)) {
       SaveCheckpoint(dir_ + "/checkpoint.bin");
       SavePolicy(ExportPolicy(), dir_ + "/policy.bin");
     }
@@ -375,7 +412,9 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
       critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
       BuildReference();
     }
-    envs_->LoadState(p);
+    // data-parallel: the checkpoint holds rank 0's environments; the other ranks keep theirs
+    // fresh from reset
+    if (comm_.rank() == 0) envs_->LoadState(p);
     last_checkpoint_ = iteration_;
   } catch (const TruncatedError&) {
     throw common::ConfigError(path + ": truncated: the checkpoint ends early");
@@ -386,6 +425,7 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
 
 void OnPolicyRunner::Resume() {
   LoadCheckpoint(dir_ + "/checkpoint.bin");
+  if (comm_.rank() != 0) return;
   // drop log lines of iterations after the checkpoint (a run killed between checkpoints)
   const std::string log_path = dir_ + "/log.jsonl";
   std::ifstream in(log_path);

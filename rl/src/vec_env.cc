@@ -6,8 +6,9 @@
 
 namespace rl {
 
-VecEnv::VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint64_t seed)
-    : pool_(num_threads), seed_(seed) {
+VecEnv::VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint64_t seed,
+               int first_env)
+    : pool_(num_threads), first_env_(first_env), seed_(seed) {
   if (num_envs < 1) throw std::invalid_argument("VecEnv: num_envs must be >= 1");
   envs_.resize(static_cast<std::size_t>(num_envs));
   // build in parallel: each world is independent
@@ -41,7 +42,7 @@ void VecEnv::ObserveInto(std::size_t k) {
 
 void VecEnv::ResetEnv(int i) {
   const auto k = static_cast<std::size_t>(i);
-  envs_[k]->Reset(DeriveSeed(seed_, k, episodes_[k]++));
+  envs_[k]->Reset(DeriveSeed(seed_, static_cast<std::size_t>(first_env_) + k, episodes_[k]++));
   ObserveInto(k);
 }
 

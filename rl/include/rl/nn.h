@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "rl/distributed.h"
 #include "rl/random.h"
 
 namespace rl {
@@ -81,6 +82,9 @@ class Normalizer {
   int size() const { return static_cast<int>(mean_.size()); }
   /// Adds a batch (size x B) to the statistics.
   void Update(const MatF& x);
+  /// Adds the union of every rank's batch (data-parallel training): the same statistics on
+  /// every rank, as one process would have from all the columns. Update(x) for one rank.
+  void Update(const MatF& x, const Communicator& comm);
   /// Normalizes a batch in place.
   void Apply(MatF& x) const;
   const Eigen::VectorXd& mean() const { return mean_; }
@@ -91,6 +95,7 @@ class Normalizer {
   static constexpr double kEps = 1e-4;
 
  private:
+  void Merge(const Eigen::VectorXd& batch_mean, const Eigen::VectorXd& batch_var, double n);
   Eigen::VectorXd mean_, var_;
   double count_ = 0.0;
 };

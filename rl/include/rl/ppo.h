@@ -126,6 +126,15 @@ class Ppo {
   Rng& rng() { return rng_; }
   int num_envs() const { return num_envs_; }
 
+  /// Data-parallel training: this Ppo holds the environments first_env .. first_env +
+  /// num_envs - 1 of a job spread over `comm`'s ranks. Every rank starts from rank 0's
+  /// networks; each environment draws its action noise from its own stream (seeded by
+  /// `seed` and its global index); observation statistics, advantage normalization, the
+  /// gradients of each mini-batch and the KL of the adaptive schedule are reduced over the
+  /// ranks, so that K ranks of N environments update like one process of K x N. A single
+  /// process can take the same path (comm of one rank) to be compared with them.
+  void SetDistributed(const Communicator& comm, int first_env, std::uint64_t seed);
+
   /// Samples actions for the current observations ((num_envs x num_obs) row-major as the
   /// VecEnv gives them) and stores them in the rollout; writes (num_envs x num_actions).
   void Act(std::span<const float> obs, std::span<const float> privileged, std::span<float> actions);
@@ -174,6 +183,10 @@ class Ppo {
   std::vector<std::uint8_t> dones_;
   std::vector<float> advantages_, returns_;
   VecF rollout_log_std_;  // the std during this rollout
+
+  // data-parallel training (SetDistributed); none: the single-process path
+  const Communicator* comm_ = nullptr;
+  std::vector<Rng> env_rngs_;  // per environment action noise
 };
 
 }  // namespace rl

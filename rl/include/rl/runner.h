@@ -12,6 +12,7 @@
 #include <string>
 
 #include "rl/config.h"
+#include "rl/distributed.h"
 #include "rl/guideline.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
@@ -73,6 +74,8 @@ struct IterationLog {
   // the baseline's critic (zero for LineRides)
   double style_reward = 0.0;        ///< mean style reward per stunt-mode step
   CriticLoss critic;                ///< of the iteration's last critic step
+  // data-parallel: this rank's time in MPI collectives and the bytes they reduced
+  double comm_s = 0.0, comm_bytes = 0.0;
 };
 
 class OnPolicyRunner {
@@ -115,6 +118,7 @@ class OnPolicyRunner {
   const std::string& dir() const { return dir_; }
 
  private:
+  const Communicator& comm_ = Communicator::World();  // data-parallel ranks (one without mpirun)
   TrainConfig config_;
   std::string stunt_file_, dir_;
   std::shared_ptr<const StuntSpec> stunt_;

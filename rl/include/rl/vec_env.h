@@ -18,7 +18,9 @@ class VecEnv {
  public:
   /// Builds environment i with make_env(i).
   using Factory = std::function<std::unique_ptr<Env>(int index)>;
-  VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint64_t seed);
+  /// `first_env`: the global index of env 0 (data-parallel ranks hold consecutive slices of
+  /// one job's environments, seeded as one process holding all of them would seed them).
+  VecEnv(int num_envs, const Factory& make_env, int num_threads, std::uint64_t seed, int first_env = 0);
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int num_obs() const { return num_obs_; }
@@ -68,6 +70,7 @@ class VecEnv {
 
   std::vector<std::unique_ptr<Env>> envs_;
   ThreadPool pool_;
+  int first_env_ = 0;
   std::uint64_t seed_;
   int num_obs_ = 0, num_privileged_ = 0, num_actions_ = 0, num_style_ = 0;
   std::vector<std::uint64_t> episodes_;  // per env: episodes started
