@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "common/fields.h"
+#include "rl/distributed.h"
 #include "rl/evaluation.h"
 #include "rl/runner.h"
 
@@ -49,6 +50,7 @@ void RunEval(const EvalOptions& o) {
   if (o.driving) {
     const rl::DrivingEvalResult d =
         rl::EvaluateDriving(policy, stunt, task, params, config, rl::DefaultDrivingSequence());
+    if (rl::Communicator::World().rank() != 0) return;  // under mpirun: rank 0 has the result
     PrintDriving(o, d);
     if (!o.json.empty()) {
       common::WriteFileAtomic(o.json, d.ToJson(o.policy));
@@ -57,6 +59,7 @@ void RunEval(const EvalOptions& o) {
     return;
   }
   const rl::EvalResult r = rl::Evaluate(policy, stunt, task, params, config);
+  if (rl::Communicator::World().rank() != 0) return;  // under mpirun: rank 0 has the result
 
   fmt::print("{} on {}: {} episodes, {} stunts triggered\n", o.policy, stunt.name, r.episodes,
              r.attempts);

@@ -280,8 +280,9 @@ static int Run(int argc, char** argv) {
   return kExitFailure;
 }
 
-// Under mpirun (rl/distributed.h) `umv train` runs data-parallel on every rank, rank 0 alone
-// printing and writing; any other verb runs on rank 0 alone.
+// Under mpirun (rl/distributed.h) `umv train`, `umv eval` and `umv report` run on every rank
+// (training data-parallel, evaluation episodes spread and gathered), rank 0 alone printing
+// and writing; any other verb runs on rank 0 alone.
 int main(int argc, char** argv) {
   rl::InitDistributed(argc, argv);
   const rl::Communicator& world = rl::Communicator::World();
@@ -289,7 +290,8 @@ int main(int argc, char** argv) {
   if (!world.distributed()) {
     code = Run(argc, argv);
   } else {
-    const bool train = argc >= 2 && std::string(argv[1]) == "train";
+    const std::string verb = argc >= 2 ? argv[1] : "";
+    const bool train = verb == "train" || verb == "eval" || verb == "report";
     if (world.rank() != 0 && train && std::freopen("/dev/null", "w", stdout) == nullptr) return kExitFailure;
     if (world.rank() == 0 || train) code = Run(argc, argv);
   }

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/fields.h"
+#include "rl/distributed.h"
 #include "rl/report.h"
 #include "rl/runner.h"
 
@@ -66,6 +67,7 @@ void RunReport(const ReportOptions& o) {
                                     [&](const rl::ReportEntry& x) { return x.name.starts_with(e.name); });
     if (same > 1) e.name += " (" + fs::path(e.policy).parent_path().filename().string() + ")";
   }
+  if (rl::Communicator::World().rank() != 0) return;  // under mpirun: rank 0 has the results
   common::WriteFileAtomic(o.out + "/report.json", rl::ReportJson(report));
   common::WriteFileAtomic(o.out + "/report.csv", rl::ReportCsv(report));
   common::WriteFileAtomic(o.out + "/report.html", rl::ReportHtml(report));

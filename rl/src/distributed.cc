@@ -85,6 +85,33 @@ void Communicator::Broadcast(std::span<float> v, int root) const {
 #endif
 }
 
+std::vector<std::string> Communicator::GatherToRoot(const std::string& bytes) const {
+  if (!distributed()) return {bytes};
+  const CommTimer timer{comm_seconds_};
+  comm_bytes_ += static_cast<double>(bytes.size());
+#ifdef UMV_HAVE_MPI
+  const int n = static_cast<int>(bytes.size());
+  std::vector<int> sizes(rank_ == 0 ? static_cast<std::size_t>(size_) : 0), offsets;
+  MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (rank_ == 0) {
+    int total = 0;
+    for (int s : sizes) {
+      offsets.push_back(total);
+      total += s;
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(bytes.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  for (std::size_t r = 0; r < sizes.size(); ++r)
+    out.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(sizes[r])));
+  return out;
+#else
+  return {bytes};
+#endif
+}
+
 void Communicator::Abort(const std::string& message) const {
   std::fprintf(stderr, "error: rank %d of %d: %s\n", rank_, size_, message.c_str());
 #ifdef UMV_HAVE_MPI

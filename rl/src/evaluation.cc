@@ -6,6 +6,9 @@
 #include <cmath>
 #include <memory>
 
+#include "common/fields.h"
+#include "rl/binary_io.h"
+#include "rl/distributed.h"
 #include "rl/random.h"
 #include "rl/robots/umv_robot.h"
 #include "rl/tasks/lineride.h"
@@ -124,6 +127,100 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   return out;
 }
 
+// Runs episode e of [0, n) for this rank's share (every size-th from its rank; all of them in
+// one process) over the threads. Data-parallel, the outcomes are gathered on rank 0
+// (serialized by put / get), which then holds all n; the other ranks hold their own only.
+template <class Outcome, class RunOne, class PutOne, class GetOne>
+void RunEpisodes(int n, int threads, std::vector<Outcome>& outcomes, const RunOne& run, const PutOne& put,
+                 const GetOne& get) {
+  const Communicator& comm = Communicator::World();
+  std::vector<int> mine;
+  for (int e = comm.rank(); e < n; e += comm.size()) mine.push_back(e);
+  ThreadPool pool(threads);
+  pool.ParallelFor(static_cast<int>(mine.size()), [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      const int e = mine[static_cast<std::size_t>(i)];
+      outcomes[static_cast<std::size_t>(e)] = run(e);
+    }
+  });
+  if (!comm.distributed()) return;
+  BinaryWriter w;
+  w.Put<int>(static_cast<int>(mine.size()));
+  for (int e : mine) {
+    w.Put<int>(e);
+    put(w, outcomes[static_cast<std::size_t>(e)]);
+  }
+  const std::vector<std::string> parts = comm.GatherToRoot(w.data());
+  for (std::size_t r = 1; r < parts.size(); ++r) {
+    BinaryReader rd(parts[r]);
+    const int count = rd.Get<int>();
+    for (int k = 0; k < count; ++k) {
+      const int e = rd.Get<int>();
+      outcomes[static_cast<std::size_t>(e)] = get(rd);
+    }
+  }
+}
+
+void PutOutcome(BinaryWriter& w, const EpisodeOutcome& o) {
+  w.PutVector(o.ends);
+  w.Put(o.successes);
+  w.Put(o.attempts);
+  w.Put(o.fell);
+  const EpisodeStats& s = o.stats;
+  w.Put(s.total_return);
+  w.Put(s.length);
+  w.PutVector(s.term_sums);
+  w.Put(s.stunts_triggered);
+  w.Put(s.stunts_succeeded);
+  w.Put(s.falls);
+  w.Put(s.time_out);
+  w.Put(s.driving_steps);
+  w.Put(s.speed_error_sum);
+  w.Put(s.yaw_rate_error_sum);
+  w.Put<std::uint64_t>(o.paths.size());
+  for (const StuntTrajectory& t : o.paths) {
+    w.Put(t.episode);
+    w.Put(t.attempt);
+    w.Put(t.success);
+    w.Put<std::uint64_t>(t.points.size());
+    for (const Vec3& p : t.points) w.PutArray(p.data(), 3);
+  }
+}
+
+EpisodeOutcome GetOutcome(BinaryReader& r) {
+  EpisodeOutcome o;
+  o.ends = r.GetVector<StuntEvent>();
+  o.successes = r.Get<int>();
+  o.attempts = r.Get<int>();
+  o.fell = r.Get<bool>();
+  EpisodeStats& s = o.stats;
+  s.total_return = r.Get<double>();
+  s.length = r.Get<int>();
+  s.term_sums = r.GetVector<double>();
+  s.stunts_triggered = r.Get<int>();
+  s.stunts_succeeded = r.Get<int>();
+  s.falls = r.Get<int>();
+  s.time_out = r.Get<bool>();
+  s.driving_steps = r.Get<int>();
+  s.speed_error_sum = r.Get<double>();
+  s.yaw_rate_error_sum = r.Get<double>();
+  const auto paths = r.Get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < paths; ++k) {
+    StuntTrajectory t;
+    t.episode = r.Get<int>();
+    t.attempt = r.Get<int>();
+    t.success = r.Get<bool>();
+    const auto n = r.Get<std::uint64_t>();
+    for (std::uint64_t i = 0; i < n; ++i) {
+      Vec3 p;
+      r.GetArray(p.data(), 3);
+      t.points.push_back(p);
+    }
+    o.paths.push_back(std::move(t));
+  }
+  return o;
+}
+
 }  // namespace
 
 std::vector<DrivingLeg> DefaultDrivingSequence() {
@@ -147,13 +244,23 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
                                   const std::vector<DrivingLeg>& sequence) {
   const auto spec = std::make_shared<const StuntSpec>(stunt);
   std::vector<DrivingOutcome> outcomes(static_cast<std::size_t>(config.episodes));
-  ThreadPool pool(config.threads);
-  pool.ParallelFor(config.episodes, [&](int begin, int end) {
-    for (int e = begin; e < end; ++e)
-      outcomes[static_cast<std::size_t>(e)] = RunDrivingEpisode(
-          policy, spec, task, params, config, sequence,
-          DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
-  });
+  RunEpisodes(
+      config.episodes, config.threads, outcomes,
+      [&](int e) {
+        return RunDrivingEpisode(policy, spec, task, params, config, sequence,
+                                 DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
+      },
+      [](BinaryWriter& w, const DrivingOutcome& o) {
+        w.Put(o.fell);
+        w.PutVector(o.legs);
+      },
+      [](BinaryReader& r) {
+        DrivingOutcome o;
+        o.fell = r.Get<bool>();
+        o.legs = r.GetVector<std::array<double, 4>>();
+        return o;
+      });
+  if (Communicator::World().rank() != 0) return {};  // rank 0 gathered every episode
   DrivingEvalResult r;
   r.episodes = config.episodes;
   std::array<double, 4> total{};
@@ -207,12 +314,16 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
                     const umv::UmvParams& params, const EvalConfig& config) {
   const auto spec = std::make_shared<const StuntSpec>(stunt);
   std::vector<EpisodeOutcome> outcomes(static_cast<std::size_t>(config.episodes));
-  ThreadPool pool(config.threads);
-  pool.ParallelFor(config.episodes, [&](int begin, int end) {
-    for (int e = begin; e < end; ++e)
-      outcomes[static_cast<std::size_t>(e)] =
-          RunEpisode(policy, spec, task, params, config, DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
-  });
+  if (config.record && Communicator::World().distributed())
+    throw common::ConfigError("umv eval --record: recordings are made single-process; run it "
+                              "without mpirun");
+  RunEpisodes(
+      config.episodes, config.threads, outcomes,
+      [&](int e) {
+        return RunEpisode(policy, spec, task, params, config, DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
+      },
+      PutOutcome, GetOutcome);
+  if (Communicator::World().rank() != 0) return {};  // rank 0 gathered every episode
 
   // aggregate in episode order
   EvalResult r;

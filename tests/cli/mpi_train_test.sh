@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# mpirun -np 2 umv train end to end: data-parallel training writes one log and checkpoint
-# (rank 0); a rank killed mid-run ends the job with mpirun's message and a non-zero exit; the
-# last checkpoint stays intact and --resume continues from it, single-process and over MPI.
+# mpirun -np 2 umv train / eval / report end to end: data-parallel training writes one log and
+# checkpoint (rank 0); a rank killed mid-run ends the job with mpirun's message and a non-zero
+# exit; the last checkpoint stays intact and --resume continues from it, single-process and
+# over MPI; evaluations and reports spread over the ranks give the single-process numbers
+# exactly.
 # Usage: mpi_train_test.sh UMV_BINARY MPIEXEC   (from the project root)
 set -uo pipefail
 UMV=$1
@@ -45,4 +47,22 @@ done_its=$(tail -1 "$tmp/kill/log.jsonl" | python3 -c 'import json,sys; print(js
   || fail "MPI resume failed: $(tail -5 "$tmp/r2.log")"
 last=$(tail -1 "$tmp/kill/log.jsonl" | python3 -c 'import json,sys; print(json.load(sys.stdin)["iteration"])')
 [[ $last -eq $((done_its + 4)) ]] || fail "resumed to iteration $last, expected $((done_its + 4))"
+# evaluation and report over 2 ranks: the same bytes as one process with the same seeds
+P=policies/minihop/policy.bin
+"$UMV" eval --policy $P --episodes 5 --seed 21 --threads 1 --json "$tmp/e1.json" > /dev/null || fail "eval"
+"${MPI[@]}" "$UMV" eval --policy $P --episodes 5 --seed 21 --threads 1 --json "$tmp/e2.json" > /dev/null || fail "mpirun eval"
+cmp -s "$tmp/e1.json" "$tmp/e2.json" || fail "eval over 2 ranks differs: $(diff "$tmp/e1.json" "$tmp/e2.json" | head)"
+"$UMV" eval --policy $P --driving --episodes 2 --threads 1 --json "$tmp/d1.json" > /dev/null || fail "driving eval"
+"${MPI[@]}" "$UMV" eval --policy $P --driving --episodes 2 --threads 1 --json "$tmp/d2.json" > /dev/null || fail "mpirun driving eval"
+cmp -s "$tmp/d1.json" "$tmp/d2.json" || fail "driving eval over 2 ranks differs"
+"$UMV" report --stunt stunts/minihop.yaml --policies $P --episodes 3 --threads 1 --out "$tmp/r1" > /dev/null || fail "report"
+"${MPI[@]}" "$UMV" report --stunt stunts/minihop.yaml --policies $P --episodes 3 --threads 1 --out "$tmp/r2" > /dev/null || fail "mpirun report"
+cmp -s "$tmp/r1/report.csv" "$tmp/r2/report.csv" || fail "report.csv over 2 ranks differs"
+python3 - "$tmp/r1/report.json" "$tmp/r2/report.json" <<'PY' || fail "report.json over 2 ranks differs"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+a.pop("command"); b.pop("command")  # they differ by --out only
+sys.exit(a != b)
+PY
+
 echo "mpi train: OK (killed a rank after iteration $done_its; resumed single-process and over MPI)"

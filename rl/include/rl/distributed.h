@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace rl {
 
@@ -18,6 +19,8 @@ class Communicator {
   /// Element-wise sums over the ranks, in place (MPI_Allreduce).
   void Sum(std::span<double> v) const;
   void Sum(std::span<float> v) const;
+  /// Every rank's `bytes`, in rank order, on rank 0 (MPI_Gatherv); empty on the others.
+  std::vector<std::string> GatherToRoot(const std::string& bytes) const;
   /// Rank `root`'s values on every rank (MPI_Bcast).
   void Broadcast(std::span<float> v, int root = 0) const;
   /// Wall time spent in Sum and Broadcast so far, and the bytes they reduced [s], [B].

@@ -67,7 +67,9 @@ struct EvalResult {
 /// Runs `config.episodes` episodes of `policy` on `stunt` (the policy's mean action). An
 /// episode ends after its last stunt has ended and one more driving interval, on any
 /// termination (the remaining stunts count as failed), or at the cap. Results depend only
-/// on the seed, not on the thread count.
+/// on the seed, not on the thread count. Under mpirun (rl/distributed.h) the episodes are
+/// spread over the ranks and gathered on rank 0, whose result is the single-process one
+/// exactly; the other ranks return an empty result.
 EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
                     const umv::UmvParams& params, const EvalConfig& config);
 
@@ -105,7 +107,7 @@ struct DrivingEvalResult {
 
 /// Drives `config.episodes` episodes through `sequence` in driving mode (the stunt is never
 /// triggered; `stunt` only builds the task), with domain randomization as configured.
-/// Thread-count independent like Evaluate.
+/// Thread-count independent, and spread over MPI ranks, like Evaluate.
 DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
                                   const TaskConfig& task, const umv::UmvParams& params,
                                   const EvalConfig& config,
