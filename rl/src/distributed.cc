@@ -14,7 +14,9 @@ Communicator& MutableWorld() {
   static Communicator world;
   return world;
 }
+#ifdef UMV_HAVE_MPI
 bool g_initialized = false;
+#endif
 
 // adds the wall time of a collective to the communicator's account
 struct CommTimer {
