@@ -291,9 +291,9 @@ int main(int argc, char** argv) {
     code = Run(argc, argv);
   } else {
     const std::string verb = argc >= 2 ? argv[1] : "";
-    const bool train = verb == "train" || verb == "eval" || verb == "report";
-    if (world.rank() != 0 && train && std::freopen("/dev/null", "w", stdout) == nullptr) return kExitFailure;
-    if (world.rank() == 0 || train) code = Run(argc, argv);
+    const bool every_rank = verb == "train" || verb == "eval" || verb == "report";
+    if (world.rank() != 0 && every_rank && std::freopen("/dev/null", "w", stdout) == nullptr) return kExitFailure;
+    if (world.rank() == 0 || every_rank) code = Run(argc, argv);
   }
   rl::FinalizeDistributed();
   return code;

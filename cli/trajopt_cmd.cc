@@ -44,9 +44,11 @@ void ModelFromUmv(const umv::UmvParams& params, trajopt::BackflipProblem& p) {
     return Eigen::Vector3d(c / mass);
   };
   double m1 = 0.0, m2 = 0.0;
-  auto span = [&] {
-    const Eigen::Vector3d d = com_of(upper_ids, m2) - com_of(lower_ids, m1);
-    return std::hypot(d.x(), d.z());
+  Eigen::Vector3d lower, upper;
+  auto span = [&] {  // the two centres of mass of the current pose, and their distance h
+    lower = com_of(lower_ids, m1);
+    upper = com_of(upper_ids, m2);
+    return std::hypot(upper.x() - lower.x(), upper.z() - lower.z());
   };
   auto& model = p.model;
   const auto& a = params.actuators;
@@ -58,22 +60,20 @@ void ModelFromUmv(const umv::UmvParams& params, trajopt::BackflipProblem& p) {
       pose.upper_body = a.upper_body.lower_limit + i * 0.1 * (a.upper_body.upper_limit - a.upper_body.lower_limit);
       pose.lower_body = a.lower_body.lower_limit + j * 0.1 * (a.lower_body.upper_limit - a.lower_body.lower_limit);
       sim.Reset(pose);
-      model.h_min = std::min(model.h_min, span());
-      model.h_max = std::max(model.h_max, span());
+      const double h = span();
+      model.h_min = std::min(model.h_min, h);
+      model.h_max = std::max(model.h_max, h);
     }
   sim.Reset();  // the nominal pose
   const double h = span();
-  const Eigen::Vector3d lower = com_of(lower_ids, m1), upper = com_of(upper_ids, m2);
   const Eigen::Vector3d com = (m1 * lower + m2 * upper) / (m1 + m2);
   double iyy = 0.0;  // every body's pitch inertia about the robot's centre of mass
-  for (const auto& ids : {std::vector<engine::BodyId>(lower_ids.begin(), lower_ids.end()),
-                          std::vector<engine::BodyId>(upper_ids.begin(), upper_ids.end())})
-    for (engine::BodyId id : ids) {
-      const auto m = w.mass(id);
-      const Eigen::Matrix3d R = w.rotation(id);
-      const Eigen::Vector3d d = w.position(id) - com;
-      iyy += (R * m.inertia * R.transpose())(1, 1) + m.mass * (d.x() * d.x() + d.z() * d.z());
-    }
+  for (engine::BodyId id : {b.frame, b.fork, b.front_wheel, b.rear_wheel, b.boing_lower, b.boing_upper}) {
+    const auto m = w.mass(id);
+    const Eigen::Matrix3d R = w.rotation(id);
+    const Eigen::Vector3d d = w.position(id) - com;
+    iyy += (R * m.inertia * R.transpose())(1, 1) + m.mass * (d.x() * d.x() + d.z() * d.z());
+  }
   model.m_lower = m1;
   model.m_upper = m2;
   model.inertia = iyy - m1 * m2 / (m1 + m2) * h * h;
@@ -85,13 +85,12 @@ void ModelFromUmv(const umv::UmvParams& params, trajopt::BackflipProblem& p) {
 void RunTrajopt(const TrajoptOptions& o) {
   trajopt::BackflipProblem p;
   ModelFromUmv(umv::LoadParamsOrDefaults(o.params), p);
-  if (!o.config.empty()) trajopt::LoadBackflipProblem(o.config, p);
-  trajopt::ValidateBackflipProblem(p, o.config.empty() ? "the defaults" : o.config);
+  if (!o.config.empty()) trajopt::LoadBackflipProblem(o.config, p);  // validates with the file's name
   const auto& m = p.model;
-  fmt::print("two-mass model: bike {:.2f} kg at {:.3f} m, boing {:.2f} kg, h {:.3f} m (start {:.3f}, "
-             "range [{:.3f}, {:.3f}]), own inertia {:.3f} kg m^2; start {:.2f} m/s, rotation {:.0f} deg, "
+  fmt::print("two-mass model: bike {:.2f} kg at {:.3f} m, boing {:.2f} kg, h {:.3f} m at the start "
+             "(range [{:.3f}, {:.3f}]), own inertia {:.3f} kg m^2; start {:.2f} m/s, rotation {:.0f} deg, "
              "{} + {} intervals\n",
-             m.m_lower, m.lower_height, m.m_upper, p.h_start, p.h_start, m.h_min, m.h_max, m.inertia,
+             m.m_lower, m.lower_height, m.m_upper, p.h_start, m.h_min, m.h_max, m.inertia,
              p.speed, p.rotation_deg, p.contact_intervals, p.flight_intervals);
   const trajopt::BackflipSolution s = trajopt::SolveBackflip(p);
   fmt::print("IPOPT: {} after {} iterations, objective {:.4g}, largest constraint violation {:.2e}\n",

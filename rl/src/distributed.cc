@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <type_traits>
 
 #ifdef UMV_HAVE_MPI
 #include <mpi.h>
@@ -58,22 +59,25 @@ void FinalizeDistributed() {
 #endif
 }
 
-void Communicator::Sum(std::span<double> v) const {
-  if (!distributed()) return;
-  const CommTimer timer{comm_seconds_};
-  comm_bytes_ += static_cast<double>(v.size_bytes());
+namespace {
+// MPI_Allreduce(MPI_SUM) in place, with the time and bytes accounted
+template <class T>
+void SumInPlace(std::span<T> v, double& seconds, double& bytes) {
+  const CommTimer timer{seconds};
+  bytes += static_cast<double>(v.size_bytes());
 #ifdef UMV_HAVE_MPI
-  MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()),
+                std::is_same_v<T, double> ? MPI_DOUBLE : MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
 #endif
+}
+}  // namespace
+
+void Communicator::Sum(std::span<double> v) const {
+  if (distributed()) SumInPlace(v, comm_seconds_, comm_bytes_);
 }
 
 void Communicator::Sum(std::span<float> v) const {
-  if (!distributed()) return;
-  const CommTimer timer{comm_seconds_};
-  comm_bytes_ += static_cast<double>(v.size_bytes());
-#ifdef UMV_HAVE_MPI
-  MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
-#endif
+  if (distributed()) SumInPlace(v, comm_seconds_, comm_bytes_);
 }
 
 void Communicator::Broadcast(std::span<float> v, int root) const {

@@ -190,6 +190,13 @@ struct LineReader {
 Vec3 RecordedStunt::ToWorld(const Vec3& p) const {
   return trigger_position + Eigen::AngleAxisd(trigger_yaw, Vec3::UnitZ()) * p;
 }
+Quat RecordedStunt::ToWorld(const Quat& q) const { return Quat(Eigen::AngleAxisd(trigger_yaw, Vec3::UnitZ())) * q; }
+Vec3 RecordedStunt::ToTrigger(const Vec3& p) const {
+  return Eigen::AngleAxisd(-trigger_yaw, Vec3::UnitZ()) * (p - trigger_position);
+}
+Quat RecordedStunt::ToTrigger(const Quat& q) const {
+  return Quat(Eigen::AngleAxisd(-trigger_yaw, Vec3::UnitZ())) * q;
+}
 
 // ---- recorder ------------------------------------------------------------------------------
 
@@ -198,6 +205,8 @@ void EpisodeRecorder::Begin(const LineRideEnv& env, int index, std::uint64_t see
   episode_.index = index;
   episode_.seed = seed;
   active_ = true;
+  num_bodies_ = env.robot().BodyShapes().size();
+  velocities_.resize(static_cast<std::size_t>(env.robot().num_joint_velocities()));
   AddFrame(env);
 }
 
@@ -252,11 +261,10 @@ void EpisodeRecorder::AddFrame(const LineRideEnv& env) {
   f.attempt = episode_.stunts.empty() ? -1 : episode_.stunts.back().attempt;
   f.waypoint = episode_.stunts.empty() ? 0 : static_cast<int>(episode_.stunts.back().reached_t.size());
   const Robot& robot = env.robot();
-  f.bodies.resize(robot.BodyShapes().size());
+  f.bodies.resize(num_bodies_);
   robot.ReadBodyPoses(f.bodies);
   f.joints.resize(static_cast<std::size_t>(robot.num_joint_positions()));
-  std::vector<double> velocities(static_cast<std::size_t>(robot.num_joint_velocities()));
-  robot.ReadJoints(f.joints, velocities);
+  robot.ReadJoints(f.joints, velocities_);
   episode_.frames.push_back(std::move(f));
 }
 

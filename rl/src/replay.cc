@@ -18,14 +18,6 @@ namespace {
 
 using nlohmann::json;
 
-// the world pose of a trigger frame, and its inverse applied to poses
-struct Frame2 {
-  Vec3 origin = Vec3::Zero();
-  double yaw = 0.0;
-  Vec3 Into(const Vec3& p) const { return Eigen::AngleAxisd(-yaw, Vec3::UnitZ()) * (p - origin); }
-  Quat Into(const Quat& q) const { return Quat(Eigen::AngleAxisd(-yaw, Vec3::UnitZ())) * q; }
-};
-
 // v to `per` steps per unit; the division gives the double nearest the decimal, which JSON
 // then writes short
 double Round(double v, double per) { return std::round(v * per) / per; }
@@ -58,8 +50,8 @@ std::string ScriptSafe(std::string s) {
 std::vector<ReplayTrial> ReplayTrials(const std::vector<Recording>& recordings,
                                       const ReplayOptions& options) {
   std::vector<ReplayTrial> trials;
+  const Recording& first = recordings.front();
   for (const Recording& r : recordings) {
-    const Recording& first = recordings.front();
     if (r.bodies.size() != first.bodies.size() || r.joints.size() != first.joints.size())
       throw RecordingError(fmt::format("{} and {} record different robots ({} and {} bodies): "
                                        "replay them on separate pages",
@@ -80,7 +72,6 @@ std::vector<ReplayTrial> ReplayTrials(const std::vector<Recording>& recordings,
       }
       for (const RecordedStunt& s : e.stunts) {
         const double end = s.t_end >= 0.0 ? s.t_end : e.frames.back().t;
-        const Frame2 f{s.trigger_position, s.trigger_yaw};
         ReplayTrial t{fmt::format("{} attempt {}", name, s.attempt), s.result, {}, {s}};
         RecordedStunt& st = t.stunts.front();
         st.trigger_position = Vec3::Zero();
@@ -94,7 +85,7 @@ std::vector<ReplayTrial> ReplayTrials(const std::vector<Recording>& recordings,
           if (fr.t < s.t_trigger - options.margin_s - 1e-9 || fr.t > end + options.margin_s + 1e-9) continue;
           RecordedFrame g = fr;
           g.t -= s.t_trigger;
-          for (BodyPose& b : g.bodies) b = {f.Into(b.position), f.Into(b.orientation)};
+          for (BodyPose& b : g.bodies) b = {s.ToTrigger(b.position), s.ToTrigger(b.orientation)};
           t.frames.push_back(std::move(g));
         }
         trials.push_back(std::move(t));
@@ -165,11 +156,10 @@ std::string ReplayHtml(const std::vector<Recording>& recordings, const std::vect
       for (const Vec3& p : s.waypoints) st["waypoints"].push_back(Point(s.ToWorld(p)));
       st["reached_t"] = s.reached_t;
       st["keys"] = json::array();
-      const Quat yaw(Eigen::AngleAxisd(s.trigger_yaw, Vec3::UnitZ()));
       for (std::size_t k = 0; k < s.keys.size(); ++k) {
         const RecordedStunt::Key& key = s.keys[k];
         if (key.waypoint < 0 || key.waypoint >= static_cast<int>(s.waypoints.size())) continue;
-        const Quat q = yaw * key.q;
+        const Quat q = s.ToWorld(key.q);
         st["keys"].push_back({{"p", Point(s.ToWorld(s.waypoints[static_cast<std::size_t>(key.waypoint)]))},
                               {"q", {q.x(), q.y(), q.z(), q.w()}},
                               {"met_t", k < s.keys_met_t.size() ? json(s.keys_met_t[k]) : json(nullptr)}});
@@ -194,13 +184,12 @@ std::string ReplaySvg(const std::vector<ReplayTrial>& trials, bool side, const s
   for (const ReplayTrial& t : trials)
     for (const RecordedStunt& s : t.stunts) {
       if (!guide) guide = &s;
-      const Frame2 f{s.trigger_position, s.trigger_yaw};
       const double end = s.t_end >= 0.0 ? s.t_end : t.frames.back().t;
       PathSeries p;
       p.color = SeriesColor(paths.size());
       p.dashed = s.result != "succeeded";
       for (const RecordedFrame& fr : t.frames)
-        if (fr.t >= s.t_trigger - 1e-9 && fr.t <= end + 1e-9) p.points.push_back(f.Into(fr.bodies.front().position));
+        if (fr.t >= s.t_trigger - 1e-9 && fr.t <= end + 1e-9) p.points.push_back(s.ToTrigger(fr.bodies.front().position));
       paths.push_back(std::move(p));
     }
   if (!guide)

@@ -118,13 +118,14 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
   options.auto_trigger = !r.driving_only;
   const TaskConfig task = config_.task;
   const auto stunt = stunt_;
+  const int first_env = comm_.rank() * r.num_envs;  // data-parallel: this rank's slice of the job
   envs_ = std::make_unique<VecEnv>(
       r.num_envs,
       [&](int) -> std::unique_ptr<Env> {
         return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(params), stunt, task,
                                              options);
       },
-      r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5), comm_.rank() * r.num_envs);
+      r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5), first_env);
   ppo_ = std::make_unique<Ppo>(r.num_envs, envs_->num_obs(), envs_->num_privileged(),
                                envs_->num_actions(), config_.ppo,
                                DeriveSeed(static_cast<std::uint64_t>(r.seed), 0x9F), r.threads);
@@ -132,7 +133,7 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
     if (IsBaseline(config_.task))
       throw common::ConfigError("task.method wasabi: the baseline trains single-process only (run "
                                 "it without mpirun)");
-    ppo_->SetDistributed(comm_, comm_.rank() * r.num_envs, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xA7));
+    ppo_->SetDistributed(comm_, first_env, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xA7));
   }
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
   level_ = config_.task.curriculum.height_start;

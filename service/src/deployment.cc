@@ -112,14 +112,15 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
   command_.rho_upper(start.posture[0]);
   command_.rho_lower(start.posture[1]);
   env_->SetCommand(start);
-  env_->Reset(rl::DeriveSeed(config_.seed, 0));
+  const std::uint64_t seed = rl::DeriveSeed(config_.seed, 0);
+  env_->Reset(seed);
   if (!config_.record.empty()) {
     std::string source = "umv serve";
     for (const StuntPolicy& p : policies_) source += " --policy " + p.path;
     recording_ = std::make_unique<rl::RecordingWriter>(config_.record, source, dt_,
                                                        env_->robot().BodyShapes(),
                                                        env_->robot().JointNames());
-    recorder_.Begin(*env_, 0, rl::DeriveSeed(config_.seed, 0));
+    recorder_.Begin(*env_, 0, seed);
   }
 }
 

@@ -252,15 +252,18 @@ std::vector<std::pair<std::string, std::string>> SecurityProperties(const Securi
   const ToolRun pub_key = Run({"openssl", "pkey", "-in", key.string(), "-pubout"});
   if (pub_key.code != 0) fail(key, "not a readable private key");
   if (pub_cert.out != pub_key.out) fail(key, "does not belong to " + cert.string());
+  // both documents signed by the CA; the verified permissions text (openssl prints it) must
+  // grant the certificate's subject
+  std::string permissions_text;
   for (const fs::path& doc : {gov, perms}) {
-    r = Run({"openssl", "smime", "-verify", "-in", doc.string(), "-CAfile", ca.string(), "-out", "/dev/null"});
+    r = Run({"openssl", "smime", "-verify", "-in", doc.string(), "-CAfile", ca.string()});
     if (r.code != 0) fail(doc, "its signature does not verify against " + ca.string() + ": tampered, or signed by another CA");
+    if (doc == perms) permissions_text = r.out;
   }
-  // the subject must have a grant
-  r = Run({"openssl", "smime", "-verify", "-in", perms.string(), "-CAfile", ca.string()});
-  if (r.out.find("<subject_name>" + Rfc2253Subject(cert.string()) + "</subject_name>") == std::string::npos)
-    fail(perms, "no grant for " + Rfc2253Subject(cert.string()) + " (the subject of " + cert.string() +
-                "): make the folder again with this name");
+  const std::string subject = Rfc2253Subject(cert.string());
+  if (permissions_text.find("<subject_name>" + subject + "</subject_name>") == std::string::npos)
+    fail(perms, "no grant for " + subject + " (the subject of " + cert.string() +
+                    "): make the folder again with this name");
   return properties;
 }
 

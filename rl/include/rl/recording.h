@@ -81,8 +81,11 @@ struct RecordedStunt {
   double t_end = -1.0;             ///< when it ended [s], -1 if it did not
   std::string failure;             ///< reason when failed
   int failed_waypoint = -1;        ///< 0-based, when failed
-  /// A point of the trigger frame in the world frame.
+  /// Trigger frame to world frame, and back, for points and orientations.
   Vec3 ToWorld(const Vec3& p) const;
+  Quat ToWorld(const Quat& q) const;
+  Vec3 ToTrigger(const Vec3& p) const;
+  Quat ToTrigger(const Quat& q) const;
 };
 
 struct RecordedEpisode {
@@ -115,6 +118,8 @@ class EpisodeRecorder {
   void AddFrame(const LineRideEnv& env);
   RecordedEpisode episode_;
   bool active_ = false;
+  std::size_t num_bodies_ = 0;         // the robot's, read once in Begin
+  std::vector<double> velocities_;     // ReadJoints' other output, not recorded
 };
 
 /// Writes a recording as it grows: the header at once, an episode at a time, and the end
