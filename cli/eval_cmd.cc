@@ -68,10 +68,16 @@ void RunEval(const EvalOptions& o) {
              100.0 * r.success_rate, r.successes, r.attempts, r.mean_score,
              config.stunts_per_episode, r.score_histogram[0], r.score_histogram[1],
              r.score_histogram[2], r.score_histogram[3]);
-  fmt::print("  successful stunts: apex {:.3f} m, airborne {:.3f} m, {:.2f} s, guideline "
-             "distance mean {:.3f} m max {:.3f} m\n",
-             r.mean_apex_height, r.mean_airborne_length, r.mean_duration,
-             r.mean_guideline_distance, r.max_guideline_distance);
+  if (r.successes > 0) {
+    fmt::print("  successful stunts: apex {:.3f} m, airborne {:.3f} m, {:.2f} s, guideline "
+               "distance mean {:.3f} m max {:.3f} m\n",
+               r.mean_apex_height, r.mean_airborne_length, r.mean_duration,
+               r.mean_guideline_distance, r.max_guideline_distance);
+    fmt::print("  heading change {:.1f} deg, pitch rotation {:.1f} deg; rear wheel sideways "
+               "slip: peak {:.2f} m/s, slid {:.3f} m, slip angle peak {:.1f} deg\n",
+               r.mean_final_yaw_deg, r.mean_pitch_rotation_deg, r.mean_rear_slip_max,
+               r.mean_rear_slip_distance, r.mean_rear_slip_angle_max_deg);
+  }
   if (r.pitch_samples > 0)
     fmt::print("  pitch at 15 cm before landing: mean {:.1f} deg (min {:.1f}, max {:.1f}, {} "
                "stunts)\n",

@@ -98,6 +98,7 @@ ppo:
   actor_hidden: [64, 64]               # [-] actor hidden layer sizes (ELU)
   critic_hidden: [64, 64]              # [-] critic hidden layer sizes (ELU)
   init_noise_std: 1                      # [-] initial action standard deviation
+  max_noise_std: 1.5                     # [-] action standard deviation upper bound
   steps_per_env: 24                      # [-] rollout steps per environment and iteration
   epochs: 5                              # [-] passes over each rollout
   mini_batches: 4                        # [-] mini-batches per epoch

@@ -1,6 +1,9 @@
 # DriftTurn: a 90-degree left turn on a radius of 0.6 m (tighter than the UMV's turning
-# circle, so the rear wheel has to slide), then a 0.4 m run-out heading left (+y). The yaw
-# key orientation at the end asks for the full 90 degrees of heading change.
+# circle, about 1.0 m, so the rear wheel has to slide), then a 0.4 m run-out heading left
+# (+y). Two yaw keys ask for the full 90 degrees of heading change: one where the quarter
+# circle ends and a tighter one at the end. (With only the end key at 30 degrees, a policy
+# learned in 4M steps cut the corner on a wide arc and ended 63 degrees round, its rear tyre
+# sliding 6 mm: no drift.)
 name: DriftTurn
 description: a drift turn of about 90 degrees to the left on a 0.6 m radius
 guideline:
@@ -13,4 +16,5 @@ guideline:
 waypoints: 12
 margin: 0.30
 key_orientations:
-  - {waypoint: 12, yaw_deg: 90, threshold_deg: 30}
+  - {waypoint: 9, yaw_deg: 90, threshold_deg: 25}
+  - {waypoint: 12, yaw_deg: 90, threshold_deg: 15}

@@ -297,12 +297,15 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
                                   Quat(Eigen::AngleAxisd(kPi, Vec3::UnitZ()))),
               0.0, 1e-12);
 
-  // DriftTurn: ends facing left (+y), yaw +90 at the last waypoint
+  // DriftTurn: ends facing left (+y), yaw +90 where the quarter circle ends and at the end
   const StuntSpec drift = LoadStunt("stunts/driftturn.yaml");
   EXPECT_TRUE(drift.waypoints.back().p.isApprox(Vec3(0.6, 1.0, 0)));
-  ASSERT_EQ(drift.key_orientations.size(), 1u);
-  EXPECT_EQ(drift.key_orientations[0].waypoint, 11);
-  EXPECT_NEAR(RollPitchYawDegFromQuat(drift.key_orientations[0].q).z(), 90.0, 1e-9);
+  ASSERT_EQ(drift.key_orientations.size(), 2u);
+  EXPECT_EQ(drift.key_orientations[0].waypoint, 8);
+  EXPECT_EQ(drift.key_orientations[1].waypoint, 11);
+  for (const KeyOrientation& k : drift.key_orientations)
+    EXPECT_NEAR(RollPitchYawDegFromQuat(k.q).z(), 90.0, 1e-9);
+  EXPECT_NEAR(drift.key_orientations[1].threshold, 15.0 * kPi / 180.0, 1e-12);
 
   // Backflip: position (pitch 0), sequence 90, 180, 270, position (pitch 0 = 360)
   const StuntSpec flip = LoadStunt("stunts/backflip.yaml");

@@ -710,6 +710,45 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
   EXPECT_GT(mean_a2, 0.1);
 }
 
+// With nothing to learn (zero rewards) a strong entropy bonus pushes every log std up by about
+// lr per Adam step; ppo.max_noise_std stops it there, and an initial std above the bound is a
+// configuration error naming both keys.
+TEST(PpoUpdateTest, EntropyBonusRaisesTheStdUpToMaxNoiseStdOnly) {
+  PpoConfig c = TinyConfig();
+  c.entropy_coef = 1.0;
+  c.learning_rate = 0.05;
+  c.init_noise_std = 1.0;
+  c.max_noise_std = 1.3;
+  const int n_env = 3;
+  Ppo ppo(n_env, kObs, kPriv, kAct, c, 5, 1);
+  std::vector<float> obs(n_env * kObs, 0.2f), priv(n_env * kPriv, 0.1f), actions(n_env * kAct);
+  const std::vector<float> rewards(n_env, 0.0f);
+  const std::vector<std::uint8_t> zeros(n_env, 0);
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    for (int t = 0; t < c.steps_per_env; ++t) {
+      ppo.Act(obs, priv, actions);
+      ppo.ProcessEnvStep(rewards, zeros, zeros);
+    }
+    ppo.ComputeReturns(obs, priv);
+    ppo.Update();
+    if (iteration == 1)  // two Adam steps of 0.05 each: not at the bound yet
+      for (int k = 0; k < kAct; ++k) EXPECT_NEAR(ppo.model().log_std(k), 0.1, 0.02);
+  }
+  for (int k = 0; k < kAct; ++k)
+    EXPECT_FLOAT_EQ(ppo.model().log_std(k), static_cast<float>(std::log(1.3)));  // 12 x 0.05 > 0.26
+
+  c.init_noise_std = 2.0;
+  try {
+    Ppo bad(n_env, kObs, kPriv, kAct, c, 5, 1);
+    ADD_FAILURE() << "an initial std above max_noise_std was accepted";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ppo.init_noise_std (2) must not exceed "
+                                         "ppo.max_noise_std (1.3)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // ---- adaptive learning rate and KL -----------------------------------------------------------
 
 TEST(AdaptiveLrTest, UpDownUnchangedAndBounded) {

@@ -204,6 +204,49 @@ TEST(StuntTrackerTest, MetricsOfAHop) {
   EXPECT_NEAR(m.traveled, spec.dense.length(), 0.3);  // finished within the last margin
 }
 
+TEST(StuntTrackerTest, PitchRotationUnwrapsAFullFlip) {
+  const StuntSpec spec = StraightStunt(2);
+  StuntTracker t(spec);
+  t.Start();
+  // a backward flip in 5-degree steps on the spot, through upside down, then 30 degrees back:
+  // the largest rotation stays 360 (counted from the first update)
+  for (int i = 0; i <= 72; ++i)
+    t.Update(Vec3::Zero(), Quat(Eigen::AngleAxisd(-5.0 * i * kDeg, Vec3::UnitY())), false, kDt);
+  EXPECT_NEAR(t.metrics().pitch_rotation_deg, 360.0, 1e-9);
+  for (int i = 1; i <= 6; ++i)
+    t.Update(Vec3::Zero(), Quat(Eigen::AngleAxisd(5.0 * i * kDeg, Vec3::UnitY())), false, kDt);
+  EXPECT_NEAR(t.metrics().pitch_rotation_deg, 360.0, 1e-9);
+  // a turn about z is no pitch rotation; a new attempt starts from its own first orientation
+  t.Start();
+  for (int i = 0; i <= 18; ++i)
+    t.Update(Vec3::Zero(), Quat(Eigen::AngleAxisd(10.0 * i * kDeg, Vec3::UnitZ())), false, kDt);
+  EXPECT_NEAR(t.metrics().pitch_rotation_deg, 0.0, 1e-9);
+  // turned 90 degrees left, a flip about the body's own lateral axis still counts 360
+  t.Start();
+  const Quat left(Eigen::AngleAxisd(90.0 * kDeg, Vec3::UnitZ()));
+  for (int i = 0; i <= 72; ++i)
+    t.Update(Vec3::Zero(), left * Quat(Eigen::AngleAxisd(5.0 * i * kDeg, Vec3::UnitY())), false,
+             kDt);
+  EXPECT_NEAR(t.metrics().pitch_rotation_deg, 360.0, 1e-9);
+}
+
+TEST(StuntTrackerTest, DriveWheelSlipMetricsCountOnlyContactDuringTheAttempt) {
+  const StuntSpec spec = StraightStunt(2);
+  StuntTracker t(spec);
+  t.AddDriveWheelSlip({true, 1.0, 3.0}, kDt);  // before the trigger: ignored
+  t.Start();
+  for (int i = 0; i < 10; ++i) t.AddDriveWheelSlip({true, 1.0, i % 2 ? 0.5 : -0.5}, kDt);
+  t.AddDriveWheelSlip({false, 1.0, 2.0}, kDt);  // airborne: ignored
+  t.AddDriveWheelSlip({true, 0.1, 0.2}, kDt);   // 0.22 m/s: slides, but no slip angle
+  const StuntMetrics& m = t.metrics();
+  EXPECT_NEAR(m.rear_slip_max, 0.5, 1e-12);
+  EXPECT_NEAR(m.rear_slip_distance, 10 * 0.5 * kDt + 0.2 * kDt, 1e-12);
+  EXPECT_NEAR(m.rear_slip_angle_max_deg, std::atan(0.5) / kDeg, 1e-9);  // 26.565 deg
+  t.Abort();
+  t.AddDriveWheelSlip({true, 0.0, 5.0}, kDt);  // after the attempt: ignored
+  EXPECT_NEAR(t.metrics().rear_slip_max, 0.5, 1e-12);
+}
+
 // ---- the environment on the UMV -------------------------------------------------------
 
 std::shared_ptr<const StuntSpec> ShortStunt() {
@@ -214,6 +257,21 @@ std::unique_ptr<LineRideEnv> MakeEnv(const LineRideOptions& options,
                                      const TaskConfig& config = {}) {
   return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}), ShortStunt(),
                                        config, options);
+}
+
+TEST(UmvRobotTest, DriveWheelRollsWithoutSideSlipGoingStraight) {
+  UmvRobot robot{umv::UmvParams{}};
+  robot.Reset({0.0, 1.5}, PhysicsRandomization{});
+  std::vector<double> targets(static_cast<std::size_t>(robot.num_actions()));
+  robot.DefaultTargets(targets);
+  targets[umv::kRearWheel] = 1.5 / umv::UmvParams{}.geometry.wheel_radius;  // hold 1.5 m/s
+  for (int i = 0; i < 25; ++i) ASSERT_TRUE(robot.Step(targets));
+  const WheelSlip rear = robot.DriveWheelSlip();
+  EXPECT_TRUE(rear.in_contact);
+  // the centre moves at the base's speed; the contact point does not slide sideways
+  EXPECT_NEAR(rear.forward, robot.base().linear_velocity.norm(), 0.02);
+  EXPECT_NEAR(rear.forward, 1.5, 0.15);
+  EXPECT_LT(std::abs(rear.lateral), 0.02);
 }
 
 TEST(LineRideEnvTest, ObservationLayout) {

@@ -371,6 +371,11 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
       r.mean_airborne_length += m.airborne_length;
       r.mean_duration += m.duration;
       r.mean_guideline_distance += m.mean_distance;
+      r.mean_final_yaw_deg += m.final_yaw_deg;
+      r.mean_pitch_rotation_deg += m.pitch_rotation_deg;
+      r.mean_rear_slip_max += m.rear_slip_max;
+      r.mean_rear_slip_distance += m.rear_slip_distance;
+      r.mean_rear_slip_angle_max_deg += m.rear_slip_angle_max_deg;
       r.max_guideline_distance = std::max(r.max_guideline_distance, m.max_distance);
       if (m.pitch_at_15cm_valid) {
         r.min_pitch_at_15cm_deg =
@@ -384,12 +389,12 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
     // attempts cut short by a termination have no end event of their own
     if (o.attempts > ended) r.failures["episode_terminated"] += o.attempts - ended;
   }
-  if (r.successes > 0) {
-    r.mean_apex_height /= r.successes;
-    r.mean_airborne_length /= r.successes;
-    r.mean_duration /= r.successes;
-    r.mean_guideline_distance /= r.successes;
-  }
+  if (r.successes > 0)
+    for (double* mean : {&r.mean_apex_height, &r.mean_airborne_length, &r.mean_duration,
+                         &r.mean_guideline_distance, &r.mean_final_yaw_deg,
+                         &r.mean_pitch_rotation_deg, &r.mean_rear_slip_max,
+                         &r.mean_rear_slip_distance, &r.mean_rear_slip_angle_max_deg})
+      *mean /= r.successes;
   if (r.pitch_samples > 0) r.mean_pitch_at_15cm_deg /= r.pitch_samples;
   r.success_rate = r.attempts > 0 ? static_cast<double>(r.successes) / r.attempts : 0.0;
   r.mean_score = static_cast<double>(r.successes) / std::max(1, r.episodes);
@@ -415,6 +420,11 @@ std::string EvalResult::ToJson(const std::string& policy, const std::string& stu
   j["mean_duration"] = mean_duration;
   j["mean_guideline_distance"] = mean_guideline_distance;
   j["max_guideline_distance"] = max_guideline_distance;
+  j["mean_final_yaw_deg"] = mean_final_yaw_deg;
+  j["mean_pitch_rotation_deg"] = mean_pitch_rotation_deg;
+  j["mean_rear_slip_max"] = mean_rear_slip_max;
+  j["mean_rear_slip_distance"] = mean_rear_slip_distance;
+  j["mean_rear_slip_angle_max_deg"] = mean_rear_slip_angle_max_deg;
   j["pitch_samples"] = pitch_samples;
   j["mean_pitch_at_15cm_deg"] = mean_pitch_at_15cm_deg;
   j["min_pitch_at_15cm_deg"] = min_pitch_at_15cm_deg;

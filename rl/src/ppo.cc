@@ -41,6 +41,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "actor_hidden", &c.actor_hidden, 1, 4096, "-", "actor hidden layer sizes (ELU)"});
   f.push_back({p + "critic_hidden", &c.critic_hidden, 1, 4096, "-", "critic hidden layer sizes (ELU)"});
   f.push_back({p + "init_noise_std", &c.init_noise_std, 1e-3, 10.0, "-", "initial action standard deviation"});
+  f.push_back({p + "max_noise_std", &c.max_noise_std, 1e-3, 100.0, "-", "action standard deviation upper bound"});
   f.push_back({p + "steps_per_env", &c.steps_per_env, 1, 10000, "-", "rollout steps per environment and iteration"});
   f.push_back({p + "epochs", &c.epochs, 1, 100, "-", "passes over each rollout"});
   f.push_back({p + "mini_batches", &c.mini_batches, 1, 1024, "-", "mini-batches per epoch"});
@@ -63,6 +64,11 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
 }
 
 LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin) {
+  if (c.init_noise_std > c.max_noise_std)
+    throw common::ConfigError(origin + ": ppo.init_noise_std (" +
+                              common::FormatNumber(c.init_noise_std) +
+                              ") must not exceed ppo.max_noise_std (" +
+                              common::FormatNumber(c.max_noise_std) + ")");
   if (c.schedule == "adaptive") return LrSchedule::kAdaptive;
   if (c.schedule == "fixed") return LrSchedule::kFixed;
   throw common::ConfigError(origin + ": ppo.schedule: expected adaptive or fixed, got \"" +
@@ -452,6 +458,8 @@ PpoStats Ppo::Update() {
       critic_adam_.Step(model_.critic.params(), loss.critic_grad, lr);
       std_adam_.Step(std::span<float>(model_.log_std.data(), static_cast<std::size_t>(model_.log_std.size())),
                      loss.log_std_grad, lr);
+      const float max_log_std = static_cast<float>(std::log(config_.max_noise_std));
+      model_.log_std = model_.log_std.array().min(max_log_std);
       if (!model_.log_std.allFinite()) throw NonFiniteError("the action std became non-finite");
 
       stats.surrogate += loss.surrogate;

@@ -47,6 +47,12 @@ struct EvalResult {
   double mean_airborne_length = 0.0;   ///< [m]
   double mean_duration = 0.0;          ///< [s]
   double mean_guideline_distance = 0.0, max_guideline_distance = 0.0;  ///< [m]
+  double mean_final_yaw_deg = 0.0;     ///< heading change at the end (turns) [deg]
+  double mean_pitch_rotation_deg = 0.0;  ///< largest unwrapped pitch rotation (flips) [deg]
+  /// The driven (rear) wheel's sideways slip (drifts): peak speed [m/s], the distance it slid
+  /// sideways [m] and the peak slip angle [deg] per attempt
+  double mean_rear_slip_max = 0.0, mean_rear_slip_distance = 0.0,
+         mean_rear_slip_angle_max_deg = 0.0;
   int pitch_samples = 0;               ///< attempts whose rise fell through 0.15 m
   double mean_pitch_at_15cm_deg = 0.0, min_pitch_at_15cm_deg = 0.0, max_pitch_at_15cm_deg = 0.0;
   // driving

@@ -27,6 +27,10 @@ struct PpoConfig {
   std::vector<int> actor_hidden{64, 64};     ///< hidden layer sizes (ELU)
   std::vector<int> critic_hidden{64, 64};
   double init_noise_std = 1.0;       ///< initial action standard deviation [-]
+  /// Upper bound of the action std, applied after every update [-]. Without it an entropy
+  /// bonus on a task that pays nothing yet drives the std up without limit: clipped actions
+  /// turn bang-bang random, and the mean action (what umv eval runs) learns nothing.
+  double max_noise_std = 1.5;
   int steps_per_env = 24;            ///< rollout length per iteration
   int epochs = 5;
   int mini_batches = 4;

@@ -30,6 +30,14 @@ struct BodyShape {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
 };
 
+/// The driven wheel on the ground: how fast its contact point slides sideways (the tyre's
+/// lateral slip) and how fast its centre moves along the rolling direction.
+struct WheelSlip {
+  bool in_contact = false;
+  double forward = 0.0;  ///< wheel centre speed along the rolling direction [m/s]
+  double lateral = 0.0;  ///< contact-point speed along the axle's ground direction [m/s]
+};
+
 /// A body's pose in the world frame.
 struct BodyPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
@@ -99,6 +107,8 @@ class Robot {
   virtual bool BodyOnGround() const = 0;
   /// True when no wheel or foot touches the ground.
   virtual bool Airborne() const = 0;
+  /// The driven (rear) wheel's ground contact, for the slip metrics of drift stunts.
+  virtual WheelSlip DriveWheelSlip() const = 0;
 
   /// The full simulation state and randomization, for checkpoints: LoadState of a saved
   /// state reproduces the future bit for bit.

@@ -109,6 +109,12 @@ bool UmvRobot::Airborne() const {
   return !sim_.front_wheel_state().in_contact && !sim_.rear_wheel_state().in_contact;
 }
 
+WheelSlip UmvRobot::DriveWheelSlip() const {
+  const engine::WheelGroundState w = sim_.rear_wheel_state();
+  const Eigen::Vector3d v = sim_.world().linear_velocity(sim_.bodies().rear_wheel);
+  return {w.in_contact, v.dot(w.rolling_direction), w.slip_lateral};
+}
+
 void UmvRobot::SaveState(BinaryWriter& out) const {
   out.Put(sim_.randomization());
   const umv::UmvState st = sim_.Snapshot();

@@ -243,6 +243,7 @@ void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
                 std::span<float>(style_).subspan(StyleState::kSize));
   style_valid_ = true;
   if (tracker_.active()) {
+    tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
     const StuntStep s = tracker_.Update(x, StuntOrientationOf(b), robot_->Airborne(), dt_);
     terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
     terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
@@ -371,6 +372,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       StepBaselineStunt(b, out);
     } else {
       // stunt mode: the guideline, key orientations and their terminations
+      tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
       const StuntStep s =
           tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
       terms_[kLineTerm] = w.line * s.line;

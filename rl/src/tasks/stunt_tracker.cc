@@ -11,6 +11,7 @@ namespace {
 
 constexpr double kPitchProbeHeight = 0.15;  // the paper's "pitch at 15 cm" [m]
 constexpr std::size_t kNearestWindow = 40;  // dense samples searched each way per step
+constexpr double kSlipAngleMinSpeed = 0.3;  // slip angles below this wheel speed are noise [m/s]
 
 // distance from x to segment [a, b]
 double SegmentDistance(const Vec3& x, const Vec3& a, const Vec3& b) {
@@ -61,6 +62,8 @@ void StuntTracker::Start() {
   nearest_ = 0;
   was_airborne_ = false;
   z_prev_ = 0.0;
+  q_prev_valid_ = false;
+  pitch_rotation_ = 0.0;
 }
 
 bool StuntTracker::in_sequence() const {
@@ -185,6 +188,18 @@ StuntStep StuntTracker::Update(const Vec3& x, const Quat& q, bool airborne, doub
 
 void StuntTracker::Abort() { End(); }
 
+void StuntTracker::AddDriveWheelSlip(const WheelSlip& rear, double dt) {
+  if (!active_ || !rear.in_contact) return;
+  StuntMetrics& m = metrics_;
+  const double lateral = std::abs(rear.lateral);
+  m.rear_slip_max = std::max(m.rear_slip_max, lateral);
+  m.rear_slip_distance += lateral * dt;
+  if (std::hypot(rear.lateral, rear.forward) > kSlipAngleMinSpeed)
+    m.rear_slip_angle_max_deg =
+        std::max(m.rear_slip_angle_max_deg,
+                 std::atan2(lateral, std::abs(rear.forward)) * 180.0 / std::numbers::pi);
+}
+
 void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, double dt) {
   StuntMetrics& m = metrics_;
   m.duration += dt;
@@ -198,6 +213,17 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
     m.pitch_at_15cm_valid = true;
   }
   m.apex_height = std::max(m.apex_height, x.z());
+
+  // rotation about the body's y axis: each step's rotation in the body frame (Eigen gives
+  // the angle in [0, pi]) projected on it, summed
+  if (q_prev_valid_) {
+    const Eigen::AngleAxisd step(q_prev_.conjugate() * q);
+    pitch_rotation_ += step.angle() * step.axis().y();
+  }
+  q_prev_ = q;
+  q_prev_valid_ = true;
+  m.pitch_rotation_deg =
+      std::max(m.pitch_rotation_deg, std::abs(pitch_rotation_) * 180.0 / std::numbers::pi);
   z_prev_ = x.z();
 
   // the longest flight: from the last contact to the next one
@@ -248,6 +274,9 @@ void StuntTracker::SaveState(BinaryWriter& out) const {
   out.Put(z_prev_);
   out.PutArray(takeoff_.data(), 3);
   out.Put(takeoff_time_);
+  out.PutArray(q_prev_.coeffs().data(), 4);
+  out.Put(q_prev_valid_);
+  out.Put(pitch_rotation_);
 }
 
 void StuntTracker::LoadState(BinaryReader& in) {
@@ -267,6 +296,9 @@ void StuntTracker::LoadState(BinaryReader& in) {
   z_prev_ = in.Get<double>();
   in.GetArray(takeoff_.data(), 3);
   takeoff_time_ = in.Get<double>();
+  in.GetArray(q_prev_.coeffs().data(), 4);
+  q_prev_valid_ = in.Get<bool>();
+  pitch_rotation_ = in.Get<double>();
 }
 
 }  // namespace rl

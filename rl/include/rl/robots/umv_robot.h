@@ -39,6 +39,7 @@ class UmvRobot final : public Robot {
   double SteeringRate() const override { return sim_.JointVelocity(umv::kFork); }
   bool BodyOnGround() const override { return body_on_ground_; }
   bool Airborne() const override;
+  WheelSlip DriveWheelSlip() const override;
   void SaveState(BinaryWriter& out) const override;
   void LoadState(BinaryReader& in) override;
 

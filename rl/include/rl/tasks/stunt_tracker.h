@@ -9,6 +9,7 @@
 
 #include "rl/binary_io.h"
 #include "rl/guideline.h"
+#include "rl/robot.h"
 
 namespace rl {
 
@@ -42,6 +43,14 @@ struct StuntMetrics {
   int waypoints_total = 0;
   int key_orientations_met = 0;
   double final_yaw_deg = 0.0;     ///< base yaw relative to the trigger heading at the end
+  /// The largest |rotation| about the body's lateral (y) axis since the attempt's first
+  /// update (one policy step after the trigger), summed step by step: 360 for a full flip,
+  /// 0 for a flat turn [deg].
+  double pitch_rotation_deg = 0.0;
+  // the driven (rear) wheel's sideways slip while it touches the ground
+  double rear_slip_max = 0.0;           ///< peak |lateral contact-point speed| [m/s]
+  double rear_slip_distance = 0.0;      ///< its integral: how far the tyre slid sideways [m]
+  double rear_slip_angle_max_deg = 0.0; ///< peak atan(|lateral| / |forward|) above 0.3 m/s [deg]
 };
 
 /// What one policy step of stunt mode produced. Rewards are the raw terms (no weights).
@@ -70,6 +79,9 @@ class StuntTracker {
   /// One policy step later: base position x (x_stunt) and orientation in the trigger frame,
   /// whether the robot is airborne, and the policy step dt [s].
   StuntStep Update(const Vec3& x, const Quat& orientation, bool airborne, double dt);
+  /// The driven wheel's contact over the last policy step dt [s] (slip metrics); no-op while
+  /// inactive.
+  void AddDriveWheelSlip(const WheelSlip& rear, double dt);
   /// Ends the attempt from outside (fall, time-out, blow-up); metrics() stay readable.
   void Abort();
   /// Tracks `spec` from the next Start (between attempts only: throws while active).
@@ -115,6 +127,9 @@ class StuntTracker {
   double z_prev_ = 0.0;
   Vec3 takeoff_ = Vec3::Zero();
   double takeoff_time_ = 0.0;
+  Quat q_prev_ = Quat::Identity();  // last step's orientation, for the pitch rotation
+  bool q_prev_valid_ = false;       // false before the first update of an attempt
+  double pitch_rotation_ = 0.0;     // signed, summed [rad]
 };
 
 }  // namespace rl
