@@ -306,6 +306,27 @@ TEST(TrainTest, InitFromTakesTheNetworksAndStartsTheRestAfresh) {
   }
 }
 
+// The shipped LargeHop stage-1 checkpoint is format version 2 (before the baseline's critic
+// and the slip and pitch-rotation metrics): its networks start a new run, but resuming it is
+// refused with both versions named.
+TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
+  const std::string old = "policies/largehop/stage1/checkpoint.bin";
+  TrainConfig c = SmallConfig(1, 1);
+  c.ppo.actor_hidden = {64, 64};
+  c.ppo.critic_hidden = {64, 64};
+  OnPolicyRunner r(c, "stunts/largehop.yaml", umv::UmvParams{}, FreshDir("init_v2").string());
+  r.InitFrom(old);
+  EXPECT_GT(r.ppo().model().actor_normalizer.count(), 1e6);  // 67.6M steps of statistics
+  try {
+    r.LoadCheckpoint(old);
+    ADD_FAILURE() << "a version-2 checkpoint resumed";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 4"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TrainTest, NonFiniteWeightsStopTrainingWithoutAPoisonedCheckpoint) {
   const fs::path dir = FreshDir("nan");
   OnPolicyRunner r(SmallConfig(2, 3), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
