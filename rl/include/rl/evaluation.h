@@ -48,7 +48,7 @@ struct EvalResult {
   double mean_duration = 0.0;          ///< [s]
   double mean_guideline_distance = 0.0, max_guideline_distance = 0.0;  ///< [m]
   double mean_final_yaw_deg = 0.0;     ///< heading change at the end (turns) [deg]
-  double mean_pitch_rotation_deg = 0.0;  ///< largest unwrapped pitch rotation (flips) [deg]
+  double mean_pitch_rotation_deg = 0.0;  ///< rotation about the body's lateral axis (flips) [deg]
   /// The driven (rear) wheel's sideways slip (drifts): peak speed [m/s], the distance it slid
   /// sideways [m] and the peak slip angle [deg] per attempt
   double mean_rear_slip_max = 0.0, mean_rear_slip_distance = 0.0,
