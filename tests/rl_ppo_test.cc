@@ -731,8 +731,9 @@ TEST(PpoUpdateTest, EntropyBonusRaisesTheStdUpToMaxNoiseStdOnly) {
     }
     ppo.ComputeReturns(obs, priv);
     ppo.Update();
-    if (iteration == 1)  // two Adam steps of 0.05 each: not at the bound yet
+    if (iteration == 1) {  // two Adam steps of 0.05 each: not at the bound yet
       for (int k = 0; k < kAct; ++k) EXPECT_NEAR(ppo.model().log_std(k), 0.1, 0.02);
+    }
   }
   for (int k = 0; k < kAct; ++k)
     EXPECT_FLOAT_EQ(ppo.model().log_std(k), static_cast<float>(std::log(1.3)));  // 12 x 0.05 > 0.26
