@@ -229,6 +229,11 @@ void LineRideEnv::RecordProgress(const StuntStep& s) {
 // the episode, and end the episode when the base is farther than the margin from the target
 // or falls. Stunt mode lasts until the tracker finishes or the reference has ended (plus
 // hold_s); a failed attempt keeps following the reference until then.
+StuntStep LineRideEnv::TrackStunt(const BaseState& b) {
+  tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
+  return tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
+}
+
 void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
   const auto& w = config_.rewards;
   const BaselineTaskConfig& c = config_.wasabi;
@@ -243,8 +248,7 @@ void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
                 std::span<float>(style_).subspan(StyleState::kSize));
   style_valid_ = true;
   if (tracker_.active()) {
-    tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
-    const StuntStep s = tracker_.Update(x, StuntOrientationOf(b), robot_->Airborne(), dt_);
+    const StuntStep s = TrackStunt(b);
     terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
     terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
     RecordProgress(s);
@@ -372,9 +376,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       StepBaselineStunt(b, out);
     } else {
       // stunt mode: the guideline, key orientations and their terminations
-      tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
-      const StuntStep s =
-          tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
+      const StuntStep s = TrackStunt(b);
       terms_[kLineTerm] = w.line * s.line;
       terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
       terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;

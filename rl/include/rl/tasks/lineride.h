@@ -187,6 +187,8 @@ class LineRideEnv final : public Env {
   void RecordStuntEnd(bool success, StuntFailure failure, int waypoint, int key, double theta);
   void ReturnToDriving();
   void RecordProgress(const StuntStep& s);
+  /// One policy step of the active attempt's tracker: the rear wheel's slip, then the pose.
+  StuntStep TrackStunt(const BaseState& b);
   void StepBaselineStunt(const BaseState& b, EnvStep& out);
   void ComputeObservation(const BaseState& b);
   Vec3 StuntPositionOf(const BaseState& b) const;
