@@ -2,17 +2,7 @@
 # with configs/threepointturn.yaml's task, no entropy bonus and lr 1e-4. The first run sat
 # at the curriculum's first level at 60-75% success with its action std at 1.2; without the
 # bonus the std can shrink, as it did for DriftTurn's second stage (0.5 to 0.15).
-task:
-  episode:
-    initial_speed: {min: 0, max: 1}      # [m/s]
-  commands:
-    speed: {min: -1, max: 1}             # [m/s]
-  rewards:
-    speed_limit: -10                     # [s/m^2]
-    speed_limit_threshold: 1.2           # [m/s]
-  curriculum:
-    margin_start: 2                      # [-]
-    threshold_start: 2                   # [-]
+base: threepointturn.yaml
 ppo:
   learning_rate: 0.0001
   entropy_coef: 0.0

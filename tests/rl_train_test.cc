@@ -59,6 +59,78 @@ double MaxHeight(const StuntSpec& s) {
   return z;
 }
 
+void WriteText(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+}
+
+std::string LoadError(const fs::path& path) {
+  try {
+    LoadTrainConfig(path.string());
+  } catch (const common::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainConfigTest, ABaseFileIsLoadedFirstAndOverriddenKeyByKey) {
+  const fs::path d = FreshDir("config_base");
+  WriteText(d / "a.yaml", "ppo:\n  learning_rate: 0.0002\n  entropy_coef: 0.01\nrunner:\n  num_envs: 128\n");
+  WriteText(d / "sub/b.yaml", "base: ../a.yaml\nppo:\n  entropy_coef: 0\n");
+  WriteText(d / "sub/c.yaml", "base: b.yaml\nrunner:\n  num_envs: 64\n");
+  const TrainConfig b = LoadTrainConfig((d / "sub/b.yaml").string());
+  EXPECT_DOUBLE_EQ(b.ppo.learning_rate, 2e-4);  // from a
+  EXPECT_DOUBLE_EQ(b.ppo.entropy_coef, 0.0);    // b overrides a
+  EXPECT_EQ(b.runner.num_envs, 128);
+  EXPECT_DOUBLE_EQ(b.ppo.gamma, TrainConfig{}.ppo.gamma);  // neither says: the default
+  const TrainConfig c = LoadTrainConfig((d / "sub/c.yaml").string());  // two levels down
+  EXPECT_DOUBLE_EQ(c.ppo.learning_rate, 2e-4);
+  EXPECT_DOUBLE_EQ(c.ppo.entropy_coef, 0.0);
+  EXPECT_EQ(c.runner.num_envs, 64);
+}
+
+TEST(TrainConfigTest, BadBasesAreNamed) {
+  const fs::path d = FreshDir("config_bad_base");
+  WriteText(d / "x.yaml", "base: y.yaml\n");
+  WriteText(d / "y.yaml", "base: x.yaml\nppo:\n  entropy_coef: 0\n");
+  WriteText(d / "missing.yaml", "base: nothere.yaml\n");
+  WriteText(d / "list.yaml", "base: [a.yaml]\n");
+  WriteText(d / "good.yaml", "ppo:\n  entropy_coef: 0\n");
+  WriteText(d / "typo.yaml", "base: good.yaml\nppo:\n  entropy: 0\n");
+  EXPECT_EQ(LoadError(d / "x.yaml"), (d / "y.yaml").string() + ": base: x.yaml leads back to " +
+                                         (d / "x.yaml").string() +
+                                         " (a cycle); one of the files must not name a base");
+  EXPECT_NE(LoadError(d / "missing.yaml").find((d / "nothere.yaml").string()), std::string::npos)
+      << LoadError(d / "missing.yaml");
+  EXPECT_EQ(LoadError(d / "list.yaml"),
+            (d / "list.yaml").string() +
+                ": base: expected the file name of another training configuration, relative to "
+                "this file's folder");
+  // an error in the file on top names that file, not its base
+  EXPECT_EQ(LoadError(d / "typo.yaml").substr(0, (d / "typo.yaml").string().size() + 26),
+            (d / "typo.yaml").string() + ": ppo.entropy: unknown key");
+}
+
+// The stage configurations in configs/ give exactly what the shipped runs were trained with
+// (their config.yaml), apart from the run length and threads given on the command line.
+TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
+  const std::pair<std::string, std::string> runs[] = {
+      {"configs/driftturn.yaml", "policies/unfinished/driftturn/stage1"},
+      {"configs/driftturn_finetune.yaml", "policies/unfinished/driftturn"},
+      {"configs/largehop_finetune.yaml", "policies/largehop"},
+      {"configs/train.yaml", "policies/minihop"},
+      {"configs/train.yaml", "policies/largehop/stage1"},
+  };
+  for (const auto& [file, run] : runs) {
+    TrainConfig config = LoadTrainConfig(file);
+    const TrainConfig shipped = LoadTrainConfig(run + "/config.yaml");
+    config.runner.iterations = shipped.runner.iterations;
+    config.runner.threads = shipped.runner.threads;
+    config.runner.time_budget_s = shipped.runner.time_budget_s;
+    EXPECT_EQ(FormatTrainConfig(config), FormatTrainConfig(shipped)) << file << " vs " << run;
+  }
+}
+
 TEST(TrainTest, SameSeedSameWeightsOtherSeedDiffers) {
   auto run = [](int seed, int threads, const std::string& name) {
     TrainConfig c = SmallConfig(seed, 2);

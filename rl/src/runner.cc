@@ -1,6 +1,7 @@
 #include "rl/runner.h"
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -89,10 +90,42 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& or
   return c;
 }
 
+namespace {
+
+// LoadTrainConfig's work: `chain` holds the files that lead here, to catch a cycle
+TrainConfig LoadTrainConfigFrom(const std::string& path, std::vector<std::string>& chain) {
+  const std::string text =
+      common::ReadFile(path, "the training configuration", "the default is configs/train.yaml");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception&) {
+    return ParseTrainConfig(text, path);  // which names the line
+  }
+  if (!root.IsMap() || !root["base"]) return ParseTrainConfig(text, path);
+  const YAML::Node base = root["base"];
+  if (!base.IsScalar() || base.Scalar().empty())
+    throw common::ConfigError(path + ": base: expected the file name of another training "
+                              "configuration, relative to this file's folder");
+  const std::string base_path =
+      (std::filesystem::path(path).parent_path() / base.Scalar()).lexically_normal().string();
+  chain.push_back(std::filesystem::path(path).lexically_normal().string());
+  if (std::find(chain.begin(), chain.end(), base_path) != chain.end())
+    throw common::ConfigError(path + ": base: " + base.Scalar() + " leads back to " + base_path +
+                              " (a cycle); one of the files must not name a base");
+  TrainConfig c = LoadTrainConfigFrom(base_path, chain);
+  root.remove("base");
+  common::ParseFields(YAML::Dump(root), TrainFields(c), path, "configs/train.yaml");
+  ValidateTaskConfig(c.task, path);
+  ParseSchedule(c.ppo, path);
+  return c;
+}
+
+}  // namespace
+
 TrainConfig LoadTrainConfig(const std::string& path) {
-  return ParseTrainConfig(
-      common::ReadFile(path, "the training configuration", "the default is configs/train.yaml"),
-      path);
+  std::vector<std::string> chain;
+  return LoadTrainConfigFrom(path, chain);
 }
 
 std::string FormatTrainConfig(const TrainConfig& config) {

@@ -52,6 +52,8 @@ struct TrainConfig {
 /// Every field: "task.", "ppo." and "runner." sections.
 common::Fields TrainFields(TrainConfig& c);
 TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin);
+/// A configuration file; one that says `base: FILE` (relative to its own folder) starts from
+/// that file's configuration instead of the defaults, and its keys override the base's.
 TrainConfig LoadTrainConfig(const std::string& path);
 std::string FormatTrainConfig(const TrainConfig& c);
 /// The task a policy was trained on (from its config; the defaults for a policy without
