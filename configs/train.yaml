@@ -52,6 +52,7 @@ task:
     speed_limit: -3                      # [s/m^2] max(v - threshold, 0)^2
     speed_limit_threshold: 2             # [m/s] speed penalty starts here
     termination: 0                       # [-] once on a failure termination
+    fork_target_limit: 0                 # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
   randomization:
     mass:
       enabled: true                      # [-] added mass ratio: randomize

@@ -194,9 +194,11 @@ TEST(OrientationTest, DistanceAtKnownAngles) {
 
 // ---- the shipped stunt files ----------------------------------------------------------------
 
-const std::vector<std::string> kShipped = {"stunts/minihop.yaml",   "stunts/minihop_no_ko.yaml",
-                                           "stunts/largehop.yaml",  "stunts/threepointturn.yaml",
-                                           "stunts/driftturn.yaml", "stunts/backflip.yaml"};
+const std::vector<std::string> kShipped = {
+    "stunts/minihop.yaml",        "stunts/minihop_no_ko.yaml",
+    "stunts/largehop.yaml",       "stunts/threepointturn.yaml",
+    "stunts/threepointturn_wide.yaml", "stunts/driftturn.yaml",
+    "stunts/backflip.yaml"};
 
 double MaxZ(const StuntSpec& s) {
   double z = -1e9;
@@ -296,6 +298,18 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
   EXPECT_NEAR(OrientationDistance(turn.key_orientations.back().q,
                                   Quat(Eigen::AngleAxisd(kPi, Vec3::UnitZ()))),
               0.0, 1e-12);
+
+  // the same on 1.5 m arcs, with a run-out of 2 waypoint spacings that puts both
+  // reversal points on waypoints (8 and 12 of 18)
+  const StuntSpec wide = LoadStunt("stunts/threepointturn_wide.yaml");
+  const double spacing = 6 * 2 * 1.5 * std::sin(7.5 * kDeg) / 8;  // leg 1: 6 chords, 8 spacings
+  EXPECT_NEAR(wide.length(), 18 * spacing, 2e-3);
+  EXPECT_LT((wide.waypoints[7].p - Vec3(1.5, 1.5, 0)).norm(), 2e-3);     // reverse here
+  EXPECT_LT((wide.waypoints[11].p - Vec3(1.939, 0.439, 0)).norm(), 2e-3);  // forward again
+  ASSERT_EQ(wide.key_orientations.size(), 3u);
+  EXPECT_EQ(wide.key_orientations[0].waypoint, 7);
+  EXPECT_EQ(wide.key_orientations[1].waypoint, 11);
+  EXPECT_EQ(wide.key_orientations[2].waypoint, 17);
 
   // DriftTurn: ends facing left (+y), yaw +90 where the quarter circle ends and at the end
   const StuntSpec drift = LoadStunt("stunts/driftturn.yaml");

@@ -274,6 +274,44 @@ TEST(UmvRobotTest, DriveWheelRollsWithoutSideSlipGoingStraight) {
   EXPECT_LT(std::abs(rear.lateral), 0.02);
 }
 
+TEST(UmvRobotTest, SteeringTargetExcessIsTheDistanceBeyondTheForkStops) {
+  const umv::UmvParams p;
+  UmvRobot robot{p};
+  std::vector<double> targets(static_cast<std::size_t>(robot.num_actions()));
+  robot.DefaultTargets(targets);
+  EXPECT_EQ(robot.SteeringTargetExcess(targets), 0.0);
+  targets[umv::kUpperBody] = p.actuators.upper_body.lower_limit - 0.2;  // not the fork
+  targets[umv::kRearWheel] = 1e3;
+  EXPECT_EQ(robot.SteeringTargetExcess(targets), 0.0);
+  targets[umv::kFork] = p.actuators.fork.upper_limit + 0.3;
+  EXPECT_NEAR(robot.SteeringTargetExcess(targets), 0.3, 1e-12);
+  targets[umv::kFork] = p.actuators.fork.lower_limit - 0.25;
+  EXPECT_NEAR(robot.SteeringTargetExcess(targets), 0.25, 1e-12);
+  targets[umv::kFork] = p.actuators.fork.lower_limit;  // at the stop: nothing
+  EXPECT_EQ(robot.SteeringTargetExcess(targets), 0.0);
+}
+
+TEST(LineRideEnvTest, ForkTargetLimitTermPenalizesAForkTargetPastItsStop) {
+  LineRideOptions o;
+  o.randomize = false;
+  TaskConfig c;
+  c.rewards.fork_target_limit = -2.0;
+  auto env = MakeEnv(o, c);
+  env->Reset(5);
+  // fork action 3: target 0.5 rad x 3 = 1.5 rad, 0.8 past the 0.7 rad stop
+  ASSERT_EQ(c.actions.scale[umv::kFork], 0.5);
+  ASSERT_EQ(umv::UmvParams{}.actuators.fork.upper_limit, 0.7);
+  (void)env->Step(std::vector<float>{0.0f, 0.0f, 3.0f, 0.0f});
+  EXPECT_NEAR(env->last_terms()[kForkTargetLimitTerm], -2.0 * 0.8 * 0.8 * 0.02, 1e-12);
+  (void)env->Step(std::vector<float>{0.0f, 0.0f, 1.0f, 0.0f});  // 0.5 rad: within
+  EXPECT_EQ(env->last_terms()[kForkTargetLimitTerm], 0.0);
+  // off by default
+  auto plain = MakeEnv(o);
+  plain->Reset(5);
+  (void)plain->Step(std::vector<float>{0.0f, 0.0f, 3.0f, 0.0f});
+  EXPECT_EQ(plain->last_terms()[kForkTargetLimitTerm], 0.0);
+}
+
 TEST(LineRideEnvTest, ObservationLayout) {
   LineRideOptions o;
   o.randomize = false;

@@ -393,7 +393,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 5"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 6"),
               std::string::npos)
         << e.what();
   }

@@ -69,6 +69,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "speed_limit", &w.speed_limit, -1e6, 0.0, "s/m^2", "max(v - threshold, 0)^2"});
   f.push_back({r + "speed_limit_threshold", &w.speed_limit_threshold, 0.0, 100.0, "m/s", "speed penalty starts here"});
   f.push_back({r + "termination", &w.termination, -1e6, 0.0, "-", "once on a failure termination"});
+  f.push_back({r + "fork_target_limit", &w.fork_target_limit, -1e6, 0.0, "1/(rad^2 s)", "fork target beyond the fork's stops, squared excess"});
 
   const std::string d = prefix + "randomization.";
   auto& dr = c.randomization;

@@ -59,6 +59,8 @@ struct RewardConfig {
   double speed_limit = -3.0;          ///< times max(v - threshold, 0)^2, per second
   double speed_limit_threshold = 2.0; ///< [m/s]
   double termination = 0.0;           ///< once on a failure termination (not in the paper)
+  double fork_target_limit = 0.0;     ///< times the squared excess of the fork target beyond
+                                      ///< the fork's stops, per second (not in the paper)
 };
 
 /// Domain randomization (paper table), each row switchable.

@@ -101,6 +101,9 @@ class Robot {
   virtual double MaxContactForce() const = 0;
   /// How many bounded joints are outside their limits now.
   virtual int JointLimitViolations() const = 0;
+  /// How far the steering target among `targets` (one per action) lies beyond the steering
+  /// joint's stops [rad], 0 within them (and for robots that do not steer).
+  virtual double SteeringTargetExcess(std::span<const double> targets) const = 0;
   /// Steering joint rate [rad/s] (0 for robots that do not steer).
   virtual double SteeringRate() const = 0;
   /// True when a part that must not touch the ground did (a fall).

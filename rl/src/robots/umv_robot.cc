@@ -105,6 +105,12 @@ int UmvRobot::JointLimitViolations() const {
   return n;
 }
 
+double UmvRobot::SteeringTargetExcess(std::span<const double> targets) const {
+  const auto& fork = sim_.params().actuators.fork;
+  const double t = targets[umv::kFork];
+  return std::abs(t - std::clamp(t, fork.lower_limit, fork.upper_limit));
+}
+
 bool UmvRobot::Airborne() const {
   return !sim_.front_wheel_state().in_contact && !sim_.rear_wheel_state().in_contact;
 }

@@ -41,7 +41,7 @@ const std::vector<std::string>& RewardTermNames() {
       "line",          "key_orientation",  "sequence_orientation", "stunt_success",
       "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
       "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
-      "speed_limit",   "termination"};
+      "speed_limit",   "termination",      "fork_target_limit"};
   return names;
 }
 
@@ -349,6 +349,8 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     terms_[kContactForceTerm] = w.contact_force * over_force * over_force * dt_;
     terms_[kJointLimitsTerm] = w.joint_limits * robot_->JointLimitViolations() * dt_;
     terms_[kSpeedLimitTerm] = w.speed_limit * over_speed * over_speed * dt_;
+    const double fork_excess = robot_->SteeringTargetExcess(targets);
+    terms_[kForkTargetLimitTerm] = w.fork_target_limit * fork_excess * fork_excess * dt_;
 
     if (options_.auto_commands) SampleCommands(false);
     if (mode_ == Mode::kDriving) {

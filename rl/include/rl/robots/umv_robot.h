@@ -36,6 +36,7 @@ class UmvRobot final : public Robot {
 
   double MaxContactForce() const override { return max_contact_force_; }
   int JointLimitViolations() const override;
+  double SteeringTargetExcess(std::span<const double> targets) const override;
   double SteeringRate() const override { return sim_.JointVelocity(umv::kFork); }
   bool BodyOnGround() const override { return body_on_ground_; }
   bool Airborne() const override;

@@ -69,6 +69,7 @@ enum RewardTerm : int {
   kJointLimitsTerm,
   kSpeedLimitTerm,
   kTerminationTerm,
+  kForkTargetLimitTerm,  ///< the fork target beyond the fork's stops (not in the paper)
   kNumRewardTerms,
 };
 /// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
