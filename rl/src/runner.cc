@@ -82,15 +82,16 @@ common::Fields TrainFields(TrainConfig& c) {
   return f;
 }
 
-TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin) {
-  TrainConfig c;
+namespace {
+
+// `yaml_text`'s keys over `c`, then the checks of the whole
+TrainConfig ParseTrainConfigOver(TrainConfig c, const std::string& yaml_text,
+                                 const std::string& origin) {
   common::ParseFields(yaml_text, TrainFields(c), origin, "configs/train.yaml");
   ValidateTaskConfig(c.task, origin);
   ParseSchedule(c.ppo, origin);
   return c;
 }
-
-namespace {
 
 // LoadTrainConfig's work: `chain` holds the files that lead here, to catch a cycle
 TrainConfig LoadTrainConfigFrom(const std::string& path, std::vector<std::string>& chain) {
@@ -108,20 +109,20 @@ TrainConfig LoadTrainConfigFrom(const std::string& path, std::vector<std::string
     throw common::ConfigError(path + ": base: expected the file name of another training "
                               "configuration, relative to this file's folder");
   const std::string base_path =
-      (std::filesystem::path(path).parent_path() / base.Scalar()).lexically_normal().string();
-  chain.push_back(std::filesystem::path(path).lexically_normal().string());
+      (fs::path(path).parent_path() / base.Scalar()).lexically_normal().string();
+  chain.push_back(fs::path(path).lexically_normal().string());
   if (std::find(chain.begin(), chain.end(), base_path) != chain.end())
     throw common::ConfigError(path + ": base: " + base.Scalar() + " leads back to " + base_path +
                               " (a cycle); one of the files must not name a base");
-  TrainConfig c = LoadTrainConfigFrom(base_path, chain);
   root.remove("base");
-  common::ParseFields(YAML::Dump(root), TrainFields(c), path, "configs/train.yaml");
-  ValidateTaskConfig(c.task, path);
-  ParseSchedule(c.ppo, path);
-  return c;
+  return ParseTrainConfigOver(LoadTrainConfigFrom(base_path, chain), YAML::Dump(root), path);
 }
 
 }  // namespace
+
+TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& origin) {
+  return ParseTrainConfigOver(TrainConfig{}, yaml_text, origin);
+}
 
 TrainConfig LoadTrainConfig(const std::string& path) {
   std::vector<std::string> chain;
