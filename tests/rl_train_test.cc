@@ -111,6 +111,19 @@ TEST(TrainConfigTest, BadBasesAreNamed) {
             (d / "typo.yaml").string() + ": ppo.entropy: unknown key");
 }
 
+// every training configuration in configs/ loads (its base chain included)
+TEST(TrainConfigTest, EveryShippedTrainingConfigLoads) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator("configs")) {
+    const std::string path = entry.path().string();
+    if (entry.path().extension() != ".yaml" || path.find("trajopt") != std::string::npos)
+      continue;  // the trajectory optimizer's settings are another format
+    EXPECT_NO_THROW(LoadTrainConfig(path)) << path;
+    ++n;
+  }
+  EXPECT_GE(n, 10);
+}
+
 // The stage configurations in configs/ give exactly what the shipped runs were trained with
 // (their config.yaml), apart from the run length and threads given on the command line.
 TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
