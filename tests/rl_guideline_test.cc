@@ -310,6 +310,18 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
   EXPECT_EQ(wide.key_orientations[0].waypoint, 7);
   EXPECT_EQ(wide.key_orientations[1].waypoint, 11);
   EXPECT_EQ(wide.key_orientations[2].waypoint, 17);
+  // and with a straight run of 2 spacings into and out of each reversal point, which are
+  // waypoints 10 and 18 of 26
+  const StuntSpec straight = LoadStunt("stunts/threepointturn_straight.yaml");
+  EXPECT_EQ(straight.waypoints.size(), 26u);
+  EXPECT_NEAR(straight.length(), 26 * spacing, 3e-3);
+  EXPECT_LT((straight.waypoints[9].p - Vec3(1.5, 1.5 + 2 * spacing, 0)).norm(), 2e-3);
+  EXPECT_LT((straight.waypoints[11].p - Vec3(1.5, 1.5, 0)).norm(), 2e-3);  // back where the arc ended
+  EXPECT_LT((straight.waypoints[17].p - straight.waypoints[15].p).norm() - 2 * spacing, 2e-3);
+  ASSERT_EQ(straight.key_orientations.size(), 3u);
+  EXPECT_EQ(straight.key_orientations[0].waypoint, 9);
+  EXPECT_EQ(straight.key_orientations[1].waypoint, 17);
+  EXPECT_EQ(straight.key_orientations[2].waypoint, 25);
 
   // DriftTurn: ends facing left (+y), yaw +90 where the quarter circle ends and at the end
   const StuntSpec drift = LoadStunt("stunts/driftturn.yaml");
