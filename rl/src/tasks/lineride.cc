@@ -224,16 +224,16 @@ void LineRideEnv::RecordProgress(const StuntStep& s) {
   }
 }
 
-// The baseline's stunt mode: reward tracking the time-indexed target, judge the attempt with
-// the same tracker as LineRides (its key-orientation rewards included) without letting it end
-// the episode, and end the episode when the base is farther than the margin from the target
-// or falls. Stunt mode lasts until the tracker finishes or the reference has ended (plus
-// hold_s); a failed attempt keeps following the reference until then.
 StuntStep LineRideEnv::TrackStunt(const BaseState& b) {
   tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
   return tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
 }
 
+// The baseline's stunt mode: reward tracking the time-indexed target, judge the attempt with
+// the same tracker as LineRides (its key-orientation rewards included) without letting it end
+// the episode, and end the episode when the base is farther than the margin from the target
+// or falls. Stunt mode lasts until the tracker finishes or the reference has ended (plus
+// hold_s); a failed attempt keeps following the reference until then.
 void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
   const auto& w = config_.rewards;
   const BaselineTaskConfig& c = config_.wasabi;
