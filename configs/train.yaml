@@ -87,6 +87,8 @@ task:
     scale_lower_body: 0.5                # [rad] lower-body target = nominal + scale * a
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
+  observations:
+    heading: false                       # [-] actor also sees sin, cos of its heading in the trigger frame (ours)
   curriculum:
     height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
     margin_start: 1                      # [-] margin factor at the start, back to 1 at the end

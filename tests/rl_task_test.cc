@@ -340,6 +340,40 @@ TEST(LineRideEnvTest, ObservationLayout) {
   for (int i = 0; i < 4; ++i) EXPECT_EQ(obs[Obs::kLastAction + i], a[static_cast<std::size_t>(i)]);
 }
 
+// task.observations.heading: two more numbers after the paper's 25, zero in driving mode,
+// then the sine and cosine of the base's yaw less the yaw at the trigger.
+TEST(LineRideEnvTest, HeadingIsObservedInTheTriggerFrameWhenAskedFor) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.randomize = false;
+  TaskConfig c;
+  c.observations.heading = true;
+  auto env = MakeEnv(o, c);
+  EXPECT_EQ(env->num_obs(), 27);
+  EXPECT_EQ(MakeEnv(o)->num_obs(), 25);
+  env->Reset(3);
+  const std::vector<float> steer = {0.0f, 0.0f, 0.3f, 0.5f};
+  std::vector<float> obs(27), priv(PrivilegedObs::kSize);
+  for (int i = 0; i < 50; ++i) ASSERT_FALSE(env->Step(steer).done());
+  env->Observe(obs, priv);
+  EXPECT_EQ(obs[Obs::kHeading], 0.0f);
+  EXPECT_EQ(obs[Obs::kHeading + 1], 0.0f);
+  const auto yaw = [&] {
+    const Eigen::Vector3d forward = env->robot().base().orientation * Eigen::Vector3d::UnitX();
+    return std::atan2(forward.y(), forward.x());
+  };
+  const double at_trigger = yaw();
+  EXPECT_GT(std::abs(at_trigger), 0.05);  // it has turned away from the world's x axis
+  ASSERT_TRUE(env->TriggerStunt());
+  EXPECT_NEAR(env->trigger_yaw(), at_trigger, 1e-9);
+  for (int i = 0; i < 10; ++i) ASSERT_FALSE(env->Step(steer).done());
+  env->Observe(obs, priv);
+  const double turned = yaw() - at_trigger;
+  EXPECT_GT(std::abs(turned), 0.02);
+  EXPECT_NEAR(obs[Obs::kHeading], std::sin(turned), 1e-5);
+  EXPECT_NEAR(obs[Obs::kHeading + 1], std::cos(turned), 1e-5);
+}
+
 TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
   LineRideOptions o;
   o.randomize = false;
@@ -464,7 +498,7 @@ TEST(BaselineEnvTest, TracksTheTimeIndexedTargetAndEndsOffIt) {
   EXPECT_EQ(env->last_terms()[kLineTerm], 0.0);  // LineRides' line reward is not the baseline's
   std::vector<float> obs(26), priv(PrivilegedObs::kSize);
   env->Observe(obs, priv);
-  EXPECT_NEAR(obs[Obs::kPhase], kDt / 1.5, 1e-6);
+  EXPECT_NEAR(obs[Obs::Phase(false)], kDt / 1.5, 1e-6);
   EXPECT_NEAR(priv[PrivilegedObs::kGoal], 0.04 - x.x(), 1e-6);  // r(t) - x_stunt
   // the transition starts at the trigger state (rise 0) and ends at this one
   ASSERT_TRUE(env->StyleTransition(style));

@@ -391,6 +391,68 @@ TEST(TrainTest, InitFromTakesTheNetworksAndStartsTheRestAfresh) {
   }
 }
 
+// A run that observes the heading starts from one that did not: the two heading inputs get
+// zero weights and unit variance, so the actor and the critic compute what the source's did
+// whatever the heading, and training then gives them weight.
+TEST(TrainTest, InitFromARunWithoutTheHeadingKeepsItsNetworksFunction) {
+  const fs::path src_dir = FreshDir("heading_source");
+  OnPolicyRunner source(SmallConfig(4, 2), "stunts/minihop.yaml", umv::UmvParams{}, src_dir.string());
+  source.Learn();
+  TrainConfig c = SmallConfig(7, 3);
+  c.task.observations.heading = true;
+  OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("heading_target").string());
+  r.InitFrom((src_dir / "checkpoint.bin").string());
+  const ActorCritic& sm = source.ppo().model();
+  const ActorCritic& m = r.ppo().model();
+  ASSERT_EQ(sm.num_obs(), 25);
+  ASSERT_EQ(m.num_obs(), 27);
+  ASSERT_EQ(m.num_critic_obs(), 27 + PrivilegedObs::kSize);
+  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kHeading), 0.0);
+  EXPECT_EQ(m.actor_normalizer.var()(Obs::kHeading + 1), 1.0);
+  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kStuntPos), sm.actor_normalizer.mean()(Obs::kStuntPos));
+  EXPECT_EQ(m.critic_normalizer.var()(Obs::kHeading + 2), sm.critic_normalizer.var()(Obs::kHeading));
+  EXPECT_EQ(m.actor_normalizer.count(), sm.actor_normalizer.count());
+
+  // raw inputs around the statistics; an input the source never varied stays at its mean
+  // (--init-from gives it unit variance)
+  Rng rng(3);
+  const auto outputs = [](const Mlp& net, const Normalizer& n, MatF x) {
+    n.Apply(x);
+    MatF y;
+    net.Forward(x, y);
+    return y;
+  };
+  const auto check = [&](const Mlp& wide, const Normalizer& wn, const Mlp& narrow,
+                         const Normalizer& nn, int size) {
+    MatF without(size - 2, 6);
+    for (int i = 0; i < size - 2; ++i)
+      for (int j = 0; j < 6; ++j)
+        without(i, j) = static_cast<float>(nn.var()(i) < 1e-12 ? nn.mean()(i) : rng.Normal(1.0));
+    MatF x(size, 6);
+    x << without.topRows(Obs::kHeading), MatF::Constant(2, 6, -0.3f),
+        without.bottomRows(size - Obs::kHeading - 2);
+    const MatF y = outputs(narrow, nn, without);
+    EXPECT_LT((outputs(wide, wn, x) - y).cwiseAbs().maxCoeff(), 1e-5f);
+    x.middleRows(Obs::kHeading, 2).setConstant(0.7f);
+    EXPECT_LT((outputs(wide, wn, x) - y).cwiseAbs().maxCoeff(), 1e-5f);
+  };
+  check(m.actor, m.actor_normalizer, sm.actor, sm.actor_normalizer, 27);
+  check(m.critic, m.critic_normalizer, sm.critic, sm.critic_normalizer, 27 + PrivilegedObs::kSize);
+
+  // training reaches the new inputs
+  r.Learn();
+  EXPECT_GT(r.ppo().model().actor.weight(0).middleCols(Obs::kHeading, 2).norm(), 0.0f);
+  // resuming (not --init-from) a run of the other observation is refused
+  OnPolicyRunner o(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("heading_resume").string());
+  try {
+    o.LoadCheckpoint((src_dir / "checkpoint.bin").string());
+    ADD_FAILURE() << "a run without the heading resumed into one with it";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit this configuration"), std::string::npos)
+        << e.what();
+  }
+}
+
 // The shipped LargeHop stage-1 checkpoint is format version 2 (before the baseline's critic
 // and the slip and pitch-rotation metrics): its networks start a new run, but resuming it is
 // refused with both versions named.
@@ -406,7 +468,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 6"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 7"),
               std::string::npos)
         << e.what();
   }

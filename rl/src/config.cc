@@ -94,6 +94,9 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({a + "scale_fork", &c.actions.scale[2], 0.0, 10.0, "rad", "fork target = scale * a"});
   f.push_back({a + "scale_rear_wheel", &c.actions.scale[3], 0.0, 1000.0, "rad/s", "rear wheel rate target = scale * a"});
 
+  f.push_back({prefix + "observations.heading", &c.observations.heading, 0, 0, "-",
+               "actor also sees sin, cos of its heading in the trigger frame (ours)"});
+
   const std::string h = prefix + "curriculum.";
   auto& cu = c.curriculum;
   f.push_back({h + "height_start", &cu.height_start, 0.05, 1.0, "-", "guideline height scale at the start, 1 = no curriculum"});

@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 6;
+constexpr std::uint32_t kCheckpointVersion = 7;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -56,6 +56,66 @@ void GetParams(BinaryReader& in, std::span<float> params, const char* what) {
                                 " parameters, the configured network " +
                                 std::to_string(params.size()));
   std::copy(p.begin(), p.end(), params.begin());
+}
+
+// A network and its normalizer as a checkpoint holds them, before they are set.
+struct StoredNet {
+  std::vector<float> params;
+  std::vector<double> mean, var;
+  double count = 0.0;
+};
+
+// `net`'s first layer and normalizer with `extra` inputs inserted before input `at`: zero
+// weights (the same function of the other inputs) and unit variance.
+void InsertInputs(StoredNet& net, const Mlp& to, int at, int extra) {
+  std::vector<int> sizes = to.sizes();
+  sizes.front() -= extra;
+  Mlp from(sizes);
+  if (static_cast<int>(net.params.size()) != from.num_params())
+    throw std::invalid_argument("the checkpoint's network has " +
+                                std::to_string(net.params.size()) + " parameters, the configured one " +
+                                std::to_string(from.num_params()) + " without the new inputs");
+  std::copy(net.params.begin(), net.params.end(), from.params().begin());
+  Mlp wide = to;
+  const int rest = sizes.front() - at;
+  wide.weight(0).leftCols(at) = from.weight(0).leftCols(at);
+  wide.weight(0).middleCols(at, extra).setZero();
+  wide.weight(0).rightCols(rest) = from.weight(0).rightCols(rest);
+  wide.bias(0) = from.bias(0);
+  for (int l = 1; l < from.num_layers(); ++l) {
+    wide.weight(l) = from.weight(l);
+    wide.bias(l) = from.bias(l);
+  }
+  net.params.assign(wide.params().begin(), wide.params().end());
+  net.mean.insert(net.mean.begin() + at, static_cast<std::size_t>(extra), 0.0);
+  net.var.insert(net.var.begin() + at, static_cast<std::size_t>(extra), 1.0);
+}
+
+StoredNet GetNet(BinaryReader& in) {
+  StoredNet n;
+  n.params = in.GetVector<float>();
+  return n;
+}
+
+void GetStats(BinaryReader& in, StoredNet& n) {
+  n.mean = in.GetVector<double>();
+  n.var = in.GetVector<double>();
+  n.count = in.Get<double>();
+}
+
+void SetNet(const StoredNet& n, Mlp& mlp, Normalizer& normalizer, const char* what) {
+  if (n.params.size() != mlp.params().size())
+    throw std::invalid_argument(std::string(what) + " has " + std::to_string(n.params.size()) +
+                                " parameters, the configured network " +
+                                std::to_string(mlp.params().size()));
+  if (static_cast<int>(n.mean.size()) != normalizer.size())
+    throw std::invalid_argument(std::string(what) + "'s normalizer has " +
+                                std::to_string(n.mean.size()) + " inputs, the configured network " +
+                                std::to_string(normalizer.size()));
+  std::copy(n.params.begin(), n.params.end(), mlp.params().begin());
+  const auto size = static_cast<Eigen::Index>(n.mean.size());
+  normalizer.Set(Eigen::Map<const Eigen::VectorXd>(n.mean.data(), size),
+                 Eigen::Map<const Eigen::VectorXd>(n.var.data(), size), n.count);
 }
 
 }  // namespace
@@ -413,12 +473,21 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     const int iteration = p.Get<int>();
     const std::int64_t env_steps = p.Get<std::int64_t>();
     ActorCritic& m = ppo_->model();
-    GetParams(p, m.actor.params(), "the checkpoint's actor");
-    GetParams(p, m.critic.params(), "the checkpoint's critic");
+    StoredNet actor = GetNet(p), critic = GetNet(p);
     GetParams(p, std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
               "the checkpoint's action std");
-    GetNormalizer(p, m.actor_normalizer);
-    GetNormalizer(p, m.critic_normalizer);
+    GetStats(p, actor);
+    GetStats(p, critic);
+    // --init-from a run without the heading observation into one with it: the heading's
+    // inputs start with zero weights, so the networks start as the checkpoint's
+    constexpr int kHeadingInputs = Obs::Size(true, false) - Obs::Size(false, false);
+    if (networks_only && config_.task.observations.heading &&
+        static_cast<int>(actor.mean.size()) + kHeadingInputs == m.num_obs()) {
+      InsertInputs(actor, m.actor, Obs::kHeading, kHeadingInputs);
+      InsertInputs(critic, m.critic, Obs::kHeading, kHeadingInputs);
+    }
+    SetNet(actor, m.actor, m.actor_normalizer, "the checkpoint's actor");
+    SetNet(critic, m.critic, m.critic_normalizer, "the checkpoint's critic");
     if (networks_only) {
       // a new run: optimizer, schedule, curriculum and environments start afresh. An
       // observation the other run never varied (x_stunt of a driving-only run) starts at unit

@@ -42,11 +42,12 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
   StuntPolicy p;
   p.path = path;
   p.policy = rl::LoadPolicy(path);
-  if (p.policy.num_obs() != rl::Obs::kSize || p.policy.num_actions() != 4)
+  const int num_obs = rl::Obs::Size(TaskOf(p).observations.heading, false);
+  if (p.policy.num_obs() != num_obs || p.policy.num_actions() != 4)
     throw common::ConfigError(fmt::format(
         "{}: the policy takes {} observations and gives {} actions; the LineRides UMV task "
         "needs {} and 4: use a policy trained by umv train",
-        path, p.policy.num_obs(), p.policy.num_actions(), rl::Obs::kSize));
+        path, p.policy.num_obs(), p.policy.num_actions(), num_obs));
   const std::string file = p.policy.stunt_file;
   if (file.empty() || !fs::exists(file))
     throw common::ConfigError(
@@ -78,12 +79,17 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
             fmt::format("{} and {}: both are for stunt {}; give one "
                         "policy per stunt",
                         policies_[j].path, p.path, p.stunt->name));
-    // one environment serves every policy: its action mapping must be the same
+    // one environment serves every policy: its action mapping and observation must be the same
     const rl::TaskConfig t = TaskOf(p);
     if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale)
       throw common::ConfigError(fmt::format(
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
           "same action mapping",
+          p.path, policies_.front().path));
+    if (t.observations.heading != task.observations.heading)
+      throw common::ConfigError(fmt::format(
+          "{}: task.observations.heading differs from {}'s; one service runs policies "
+          "trained with the same observation",
           p.path, policies_.front().path));
     // accepted commands: what every policy was trained on
     limits_.speed_min(std::max(limits_.speed_min(), t.commands.speed.min));

@@ -86,6 +86,13 @@ struct ActionConfig {
   std::array<double, 4> scale{1.0, 0.5, 0.5, 10.0};  ///< upper, lower, fork [rad], rear [rad/s]
 };
 
+/// What the actor observes beyond the paper's 25 numbers (rl/tasks/lineride.h, Obs).
+struct ObservationConfig {
+  /// sin and cos of the base's heading in the trigger frame (0, 0 in driving mode); ours,
+  /// off by default: the paper's actor sees its position in that frame but not its heading.
+  bool heading = false;
+};
+
 /// A curriculum: the level starts at height_start and grows by height_step each time the
 /// stunts of the last `window` triggers succeeded often enough. At a level the guideline's
 /// heights are scaled by it, and the margin and key-orientation thresholds are widened by
@@ -119,6 +126,7 @@ struct TaskConfig {
   RewardConfig rewards;
   RandomizationConfig randomization;
   ActionConfig actions;
+  ObservationConfig observations;
   CurriculumConfig curriculum;
 };
 

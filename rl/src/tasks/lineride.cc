@@ -454,7 +454,14 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   put(Obs::kPostureCmd + 1, stunt ? 0.0 : command_.posture[1]);
   const Vec3 x = stunt ? StuntPositionOf(b) : Vec3::Zero();
   for (int i = 0; i < 3; ++i) put(Obs::kStuntPos + i, x[i]);
-  if (baseline_) put(Obs::kPhase, stunt ? (time_ - trigger_time_) / reference_->duration() : 0.0);
+  const bool heading = config_.observations.heading;
+  if (heading) {
+    const double yaw = stunt ? HeadingYaw(StuntOrientationOf(b)) : 0.0;
+    put(Obs::kHeading, stunt ? std::sin(yaw) : 0.0);
+    put(Obs::kHeading + 1, stunt ? std::cos(yaw) : 0.0);
+  }
+  if (baseline_)
+    put(Obs::Phase(heading), stunt ? (time_ - trigger_time_) / reference_->duration() : 0.0);
 
   // privileged state for the critic
   auto priv = [&](int i, double v) {
@@ -545,7 +552,7 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   stats_.time_out = in.Get<bool>();
   stats_.speed_error_sum = in.Get<double>();
   stats_.yaw_rate_error_sum = in.Get<double>();
-  obs_ = in.Get<std::array<float, Obs::kBaselineSize>>();
+  obs_ = in.Get<std::array<float, Obs::kMaxSize>>();
   privileged_ = in.Get<std::array<float, PrivilegedObs::kSize>>();
   events_.clear();
 }

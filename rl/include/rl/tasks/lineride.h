@@ -17,7 +17,8 @@
 
 namespace rl {
 
-/// The actor's observation (25 numbers), in this order. The only place the layout lives.
+/// The actor's observation (the paper's 25 numbers, then the optional ones), in this order.
+/// The only place the layout lives.
 struct Obs {
   static constexpr int kJointPos = 0;     ///< 3: upper-body, lower-body, fork [rad]
   static constexpr int kJointVel = 3;     ///< 4: the same and the rear wheel [rad/s]
@@ -29,11 +30,19 @@ struct Obs {
   static constexpr int kYawRateCmd = 19;  ///< 1: omega_drive [rad/s], 0 in stunt mode
   static constexpr int kPostureCmd = 20;  ///< 2: rho_drive [rad], 0 in stunt mode
   static constexpr int kStuntPos = 22;    ///< 3: x_stunt, trigger frame [m], 0 in driving mode
-  static constexpr int kSize = 25;
-  /// The WASABI-style baseline's 26th number: time since the trigger over the reference's
-  /// duration (0 in driving mode); LineRides policies never see it.
-  static constexpr int kPhase = 25;
-  static constexpr int kBaselineSize = 26;
+  static constexpr int kSize = 25;        ///< the paper's observation
+  /// 2, ours, with task.observations.heading: sin and cos of the base's heading in the
+  /// trigger frame, 0 and 0 in driving mode.
+  static constexpr int kHeading = 25;
+  static constexpr int kMaxSize = 28;
+  /// The observation's size: the paper's 25, the heading when observed, and the WASABI-style
+  /// baseline's phase (LineRides policies never see it).
+  static constexpr int Size(bool heading, bool baseline) {
+    return kSize + (heading ? 2 : 0) + (baseline ? 1 : 0);
+  }
+  /// Where the baseline's phase goes: time since the trigger over the reference's duration
+  /// (0 in driving mode), the last number.
+  static constexpr int Phase(bool heading) { return heading ? kHeading + 2 : kSize; }
 };
 
 /// The critic's extra, privileged observation (the actor never sees it).
@@ -126,7 +135,9 @@ class LineRideEnv final : public Env {
   LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
               const TaskConfig& config, const LineRideOptions& options = {});
 
-  int num_obs() const override { return baseline_ ? Obs::kBaselineSize : Obs::kSize; }
+  int num_obs() const override {
+    return Obs::Size(config_.observations.heading, baseline_);
+  }
   int num_style() const override { return baseline_ ? StyleState::kTransition : 0; }
   bool StyleTransition(std::span<float> out) const override;
   int num_privileged() const override { return PrivilegedObs::kSize; }
@@ -229,7 +240,7 @@ class LineRideEnv final : public Env {
   DrivingTracking tracking_;
   EpisodeStats stats_;
   std::vector<StuntEvent> events_;
-  std::array<float, Obs::kBaselineSize> obs_{};
+  std::array<float, Obs::kMaxSize> obs_{};
   std::array<float, PrivilegedObs::kSize> privileged_{};
 };
 
