@@ -102,6 +102,7 @@ ppo:
   critic_hidden: [64, 64]              # [-] critic hidden layer sizes (ELU)
   init_noise_std: 1                      # [-] initial action standard deviation
   max_noise_std: 1.5                     # [-] action standard deviation upper bound
+  min_noise_std: 0                       # [-] action standard deviation lower bound, 0 = none
   steps_per_env: 24                      # [-] rollout steps per environment and iteration
   epochs: 5                              # [-] passes over each rollout
   mini_batches: 4                        # [-] mini-batches per epoch

@@ -750,6 +750,39 @@ TEST(PpoUpdateTest, EntropyBonusRaisesTheStdUpToMaxNoiseStdOnly) {
   }
 }
 
+// ppo.min_noise_std lifts a smaller std to the bound at the first update (no entropy bonus,
+// nothing to learn: the std would stay put), and a bound above max_noise_std is refused.
+TEST(PpoUpdateTest, MinNoiseStdLiftsTheStdAtTheFirstUpdate) {
+  PpoConfig c = TinyConfig();
+  c.entropy_coef = 0.0;
+  c.init_noise_std = 0.1;
+  c.min_noise_std = 0.4;
+  const int n_env = 3;
+  Ppo ppo(n_env, kObs, kPriv, kAct, c, 5, 1);
+  std::vector<float> obs(n_env * kObs, 0.2f), priv(n_env * kPriv, 0.1f), actions(n_env * kAct);
+  const std::vector<float> rewards(n_env, 0.0f);
+  const std::vector<std::uint8_t> zeros(n_env, 0);
+  for (int t = 0; t < c.steps_per_env; ++t) {
+    ppo.Act(obs, priv, actions);
+    ppo.ProcessEnvStep(rewards, zeros, zeros);
+  }
+  for (int k = 0; k < kAct; ++k) EXPECT_FLOAT_EQ(ppo.model().log_std(k), static_cast<float>(std::log(0.1)));
+  ppo.ComputeReturns(obs, priv);
+  ppo.Update();
+  for (int k = 0; k < kAct; ++k) EXPECT_FLOAT_EQ(ppo.model().log_std(k), static_cast<float>(std::log(0.4)));
+
+  c.min_noise_std = 2.0;
+  try {
+    Ppo bad(n_env, kObs, kPriv, kAct, c, 5, 1);
+    ADD_FAILURE() << "min_noise_std above max_noise_std was accepted";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ppo.min_noise_std (2) must not exceed "
+                                         "ppo.max_noise_std (1.5)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // ---- adaptive learning rate and KL -----------------------------------------------------------
 
 TEST(AdaptiveLrTest, UpDownUnchangedAndBounded) {

@@ -42,6 +42,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "critic_hidden", &c.critic_hidden, 1, 4096, "-", "critic hidden layer sizes (ELU)"});
   f.push_back({p + "init_noise_std", &c.init_noise_std, 1e-3, 10.0, "-", "initial action standard deviation"});
   f.push_back({p + "max_noise_std", &c.max_noise_std, 1e-3, 100.0, "-", "action standard deviation upper bound"});
+  f.push_back({p + "min_noise_std", &c.min_noise_std, 0.0, 100.0, "-", "action standard deviation lower bound, 0 = none"});
   f.push_back({p + "steps_per_env", &c.steps_per_env, 1, 10000, "-", "rollout steps per environment and iteration"});
   f.push_back({p + "epochs", &c.epochs, 1, 100, "-", "passes over each rollout"});
   f.push_back({p + "mini_batches", &c.mini_batches, 1, 1024, "-", "mini-batches per epoch"});
@@ -67,6 +68,11 @@ LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin) {
   if (c.init_noise_std > c.max_noise_std)
     throw common::ConfigError(origin + ": ppo.init_noise_std (" +
                               common::FormatNumber(c.init_noise_std) +
+                              ") must not exceed ppo.max_noise_std (" +
+                              common::FormatNumber(c.max_noise_std) + ")");
+  if (c.min_noise_std > c.max_noise_std)
+    throw common::ConfigError(origin + ": ppo.min_noise_std (" +
+                              common::FormatNumber(c.min_noise_std) +
                               ") must not exceed ppo.max_noise_std (" +
                               common::FormatNumber(c.max_noise_std) + ")");
   if (c.schedule == "adaptive") return LrSchedule::kAdaptive;
@@ -460,6 +466,8 @@ PpoStats Ppo::Update() {
                      loss.log_std_grad, lr);
       const float max_log_std = static_cast<float>(std::log(config_.max_noise_std));
       model_.log_std = model_.log_std.array().min(max_log_std);
+      if (config_.min_noise_std > 0.0)
+        model_.log_std = model_.log_std.array().max(static_cast<float>(std::log(config_.min_noise_std)));
       if (!model_.log_std.allFinite()) throw NonFiniteError("the action std became non-finite");
 
       stats.surrogate += loss.surrogate;

@@ -31,6 +31,9 @@ struct PpoConfig {
   /// bonus on a task that pays nothing yet drives the std up without limit: clipped actions
   /// turn bang-bang random, and the mean action (what umv eval runs) learns nothing.
   double max_noise_std = 1.5;
+  /// Lower bound of the action std, applied after every update [-]; 0 = none. A fine-tune
+  /// (umv train --init-from) of a policy whose std has collapsed explores again from it.
+  double min_noise_std = 0.0;
   int steps_per_env = 24;            ///< rollout length per iteration
   int epochs = 5;
   int mini_batches = 4;
