@@ -93,6 +93,7 @@ task:
     height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
     margin_start: 1                      # [-] margin factor at the start, back to 1 at the end
     threshold_start: 1                   # [-] key-orientation threshold factor at the start
+    length_start: 1                      # [-] fraction of the waypoints kept at the start, all at the end
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window

@@ -431,6 +431,41 @@ TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile)
   EXPECT_EQ(StuntAtLevel(turn, c, 1.0).margin, turn.margin);
 }
 
+// curriculum.length_start: the first ceil(f x n) waypoints, f growing linearly from
+// length_start at the curriculum's start to 1 at level 1; keys on cut waypoints go, and so
+// does a sequence whose closing key goes.
+TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
+  const StuntSpec turn = LoadStunt("stunts/threepointturn_straight.yaml");
+  ASSERT_EQ(turn.waypoints.size(), 26u);
+  ASSERT_EQ(turn.key_orientations.size(), 3u);
+  CurriculumConfig c;
+  c.height_start = 0.4;
+  c.length_start = 0.4;
+  const StuntSpec start = StuntAtLevel(turn, c, 0.4);  // ceil(26 x 0.4) = ceil(10.4)
+  ASSERT_EQ(start.waypoints.size(), 11u);
+  for (std::size_t i = 0; i < 11; ++i) {
+    EXPECT_EQ(start.waypoints[i].p, turn.waypoints[i].p);
+    EXPECT_EQ(start.waypoints[i].d, turn.waypoints[i].d);
+  }
+  ASSERT_EQ(start.key_orientations.size(), 1u);  // the first reversal point's, waypoint 10
+  EXPECT_EQ(start.key_orientations[0].waypoint, 9);
+  const StuntSpec middle = StuntAtLevel(turn, c, 0.7);  // ceil(26 x 0.7) = ceil(18.2)
+  EXPECT_EQ(middle.waypoints.size(), 19u);
+  EXPECT_EQ(middle.key_orientations.size(), 2u);
+  EXPECT_EQ(StuntAtLevel(turn, c, 1.0).waypoints.size(), 26u);
+  EXPECT_EQ(StuntAtLevel(turn, c, 1.0).key_orientations.size(), 3u);
+
+  // Backflip: upright at waypoint 4, the 90/180/270 sequence, upright at waypoint 16
+  const StuntSpec flip = LoadStunt("stunts/backflip.yaml");
+  ASSERT_EQ(flip.key_orientations.size(), 5u);
+  for (int k = 1; k <= 3; ++k) ASSERT_EQ(flip.key_orientations[k].kind, KeyOrientationKind::kSequence);
+  c.length_start = 0.5;
+  const StuntSpec half = StuntAtLevel(flip, c, 0.4);
+  EXPECT_EQ(half.waypoints.size(), 8u);
+  ASSERT_EQ(half.key_orientations.size(), 1u);  // the sequence goes with waypoint 16's key
+  EXPECT_EQ(half.key_orientations[0].waypoint, 3);
+}
+
 TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
   LineRideOptions o;
   o.auto_trigger = false;

@@ -102,6 +102,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "height_start", &cu.height_start, 0.05, 1.0, "-", "guideline height scale at the start, 1 = no curriculum"});
   f.push_back({h + "margin_start", &cu.margin_start, 1.0, 10.0, "-", "margin factor at the start, back to 1 at the end"});
   f.push_back({h + "threshold_start", &cu.threshold_start, 1.0, 10.0, "-", "key-orientation threshold factor at the start"});
+  f.push_back({h + "length_start", &cu.length_start, 0.01, 1.0, "-", "fraction of the waypoints kept at the start, all at the end"});
   f.push_back({h + "height_step", &cu.height_step, 0.01, 1.0, "-", "height scale added at each promotion"});
   f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});

@@ -95,12 +95,14 @@ struct ObservationConfig {
 
 /// A curriculum: the level starts at height_start and grows by height_step each time the
 /// stunts of the last `window` triggers succeeded often enough. At a level the guideline's
-/// heights are scaled by it, and the margin and key-orientation thresholds are widened by
-/// up to margin_start and threshold_start (StuntAtLevel in rl/tasks/lineride.h).
+/// heights are scaled by it, the margin and key-orientation thresholds are widened by up to
+/// margin_start and threshold_start, and the stunt is cut to length_start of its waypoints
+/// at the start (StuntAtLevel in rl/tasks/lineride.h).
 struct CurriculumConfig {
   double height_start = 0.4;  ///< level (height scale) at the start; 1 = no curriculum [-]
   double margin_start = 1.0;  ///< margin factor at the start, 1 at level 1 [-]
   double threshold_start = 1.0;  ///< key-orientation threshold factor at the start [-]
+  double length_start = 1.0;  ///< fraction of the waypoints kept at the start, 1 at level 1 [-]
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]

@@ -31,6 +31,20 @@ StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double
   // what is left of the curriculum: 1 at its start, 0 at level 1
   const double left = c.height_start < 1.0 ? std::clamp((1.0 - level) / (1.0 - c.height_start), 0.0, 1.0) : 0.0;
   out.margin *= 1.0 + (c.margin_start - 1.0) * left;
+  const std::size_t n = out.waypoints.size();
+  const auto keep = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::ceil(static_cast<double>(n) * (1.0 - (1.0 - c.length_start) * left) - 1e-9)),
+      1, n);
+  if (keep < n) {
+    out.waypoints.resize(keep);
+    std::vector<KeyOrientation> keys;
+    for (const KeyOrientation& k : out.key_orientations) {
+      if (k.kind == KeyOrientationKind::kPosition && k.waypoint >= static_cast<int>(keep)) break;
+      keys.push_back(k);
+    }
+    while (!keys.empty() && keys.back().kind == KeyOrientationKind::kSequence) keys.pop_back();
+    out.key_orientations = std::move(keys);
+  }
   for (KeyOrientation& k : out.key_orientations)
     k.threshold = std::min(std::numbers::pi, k.threshold * (1.0 + (c.threshold_start - 1.0) * left));
   return out;

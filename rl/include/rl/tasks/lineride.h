@@ -116,7 +116,10 @@ struct DrivingTracking {
 /// The stunt at curriculum level `level` in [c.height_start, 1]: heights times level
 /// (ScaleStuntHeight), the margin and the key-orientation thresholds widened by
 /// c.margin_start and c.threshold_start at the curriculum's start, linearly back to the
-/// stunt file's values at level 1 (thresholds capped at 180 degrees).
+/// stunt file's values at level 1 (thresholds capped at 180 degrees), and only the first
+/// ceil(c.length_start x n) of its n waypoints at the start, linearly back to all of them:
+/// the key orientations on the waypoints cut off go, and a sequence goes with the
+/// position-based key that closes it.
 StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double level);
 
 /// How the task is run.
