@@ -27,16 +27,6 @@ void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.Put(n.count());
 }
 
-void GetNormalizer(BinaryReader& in, Normalizer& n) {
-  const auto mean = in.GetVector<double>();
-  const auto var = in.GetVector<double>();
-  const double count = in.Get<double>();
-  if (static_cast<int>(mean.size()) != n.size())
-    throw std::invalid_argument("normalizer size differs from the network's input");
-  n.Set(Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
-        Eigen::Map<const Eigen::VectorXd>(var.data(), static_cast<Eigen::Index>(var.size())), count);
-}
-
 void PutAdam(BinaryWriter& out, const Adam& a) {
   out.PutVector(std::vector<float>(a.m().begin(), a.m().end()));
   out.PutVector(std::vector<float>(a.v().begin(), a.v().end()));
@@ -49,13 +39,16 @@ void GetAdam(BinaryReader& in, Adam& a) {
   a.Set(m, v, in.Get<std::int64_t>());
 }
 
-void GetParams(BinaryReader& in, std::span<float> params, const char* what) {
-  const auto p = in.GetVector<float>();
+void SetParams(const std::vector<float>& p, std::span<float> params, const std::string& what) {
   if (p.size() != params.size())
-    throw std::invalid_argument(std::string(what) + " has " + std::to_string(p.size()) +
+    throw std::invalid_argument(what + " has " + std::to_string(p.size()) +
                                 " parameters, the configured network " +
                                 std::to_string(params.size()));
   std::copy(p.begin(), p.end(), params.begin());
+}
+
+void GetParams(BinaryReader& in, std::span<float> params, const std::string& what) {
+  SetParams(in.GetVector<float>(), params, what);
 }
 
 // A network and its normalizer as a checkpoint holds them, before they are set.
@@ -103,19 +96,20 @@ void GetStats(BinaryReader& in, StoredNet& n) {
   n.count = in.Get<double>();
 }
 
-void SetNet(const StoredNet& n, Mlp& mlp, Normalizer& normalizer, const char* what) {
-  if (n.params.size() != mlp.params().size())
-    throw std::invalid_argument(std::string(what) + " has " + std::to_string(n.params.size()) +
-                                " parameters, the configured network " +
-                                std::to_string(mlp.params().size()));
+void SetStats(const StoredNet& n, Normalizer& normalizer, const std::string& what) {
   if (static_cast<int>(n.mean.size()) != normalizer.size())
-    throw std::invalid_argument(std::string(what) + "'s normalizer has " +
-                                std::to_string(n.mean.size()) + " inputs, the configured network " +
+    throw std::invalid_argument(what + "'s normalizer has " + std::to_string(n.mean.size()) +
+                                " inputs, the configured network " +
                                 std::to_string(normalizer.size()));
-  std::copy(n.params.begin(), n.params.end(), mlp.params().begin());
   const auto size = static_cast<Eigen::Index>(n.mean.size());
   normalizer.Set(Eigen::Map<const Eigen::VectorXd>(n.mean.data(), size),
                  Eigen::Map<const Eigen::VectorXd>(n.var.data(), size), n.count);
+}
+
+void GetNormalizer(BinaryReader& in, Normalizer& n, const std::string& what) {
+  StoredNet stats;
+  GetStats(in, stats);
+  SetStats(stats, n, what);
 }
 
 }  // namespace
@@ -486,8 +480,10 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
       InsertInputs(actor, m.actor, Obs::kHeading, kHeadingInputs);
       InsertInputs(critic, m.critic, Obs::kHeading, kHeadingInputs);
     }
-    SetNet(actor, m.actor, m.actor_normalizer, "the checkpoint's actor");
-    SetNet(critic, m.critic, m.critic_normalizer, "the checkpoint's critic");
+    SetParams(actor.params, m.actor.params(), "the checkpoint's actor");
+    SetStats(actor, m.actor_normalizer, "the checkpoint's actor");
+    SetParams(critic.params, m.critic.params(), "the checkpoint's critic");
+    SetStats(critic, m.critic_normalizer, "the checkpoint's critic");
     if (networks_only) {
       // a new run: optimizer, schedule, curriculum and environments start afresh. An
       // observation the other run never varied (x_stunt of a driving-only run) starts at unit
@@ -515,7 +511,7 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     if (critic_) {
       GetParams(p, critic_->mlp().params(), "the checkpoint's Wasserstein critic");
       GetAdam(p, critic_adam_);
-      GetNormalizer(p, style_normalizer_);
+      GetNormalizer(p, style_normalizer_, "the checkpoint's Wasserstein critic");
       critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
       BuildReference();
     }
