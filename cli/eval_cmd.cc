@@ -13,7 +13,7 @@
 namespace {
 
 struct EvalOptions {
-  std::string policy, stunt, json, params, record;
+  std::string policy, stunt, json, params, record, task_override;
   rl::EvalConfig config;
   bool no_randomization = false;
   bool driving = false;
@@ -39,8 +39,9 @@ void RunEval(const EvalOptions& o) {
   if (stunt_file.empty())
     throw common::ConfigError(o.policy + ": names no stunt file; give --stunt FILE");
   const rl::StuntSpec stunt = rl::LoadStunt(stunt_file);
-  // the task as the policy was trained on it
-  const rl::TaskConfig task = rl::PolicyTask(policy, o.policy);
+  // the task as the policy was trained on it, or with the override's keys over it
+  rl::TaskConfig task = rl::PolicyTask(policy, o.policy);
+  if (!o.task_override.empty()) task = rl::OverrideTask(task, o.task_override);
   const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
   rl::EvalConfig config = o.config;
   config.randomize = !o.no_randomization;
@@ -129,6 +130,10 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--no-randomization", o->no_randomization, "evaluate without domain randomization");
+  cmd->add_option("--task-override", o->task_override,
+                  "YAML file whose task: keys replace the policy's own (an ablation: one "
+                  "randomization row off, another floor, another delay unit)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--driving", o->driving,
                 "run the 50 s driving test instead (cruise, accelerate, turns, track-stand, "
                 "backward, boing posture; the stunt is never triggered)");

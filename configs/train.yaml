@@ -70,7 +70,8 @@ task:
       enabled: true                      # [-] actuator gain scale: randomize
       min: 0.85                          # [-] actuator gain scale, lower end
       max: 1.15                          # [-] actuator gain scale, upper end
-    action_delay: true                   # [-] action delay U{0, 1} policy steps
+    action_delay: true                   # [-] action delay U{0, 1} steps
+    action_delay_unit: "policy"          # [-] policy (0 or 20 ms) or physics (0 or 5 ms) steps
     observation_noise: true              # [-] add observation noise
     noise_joint_pos: 0.001               # [rad] joint position noise N(0, s)
     noise_joint_vel: 0.1                 # [rad/s] joint velocity noise N(0, s)

@@ -80,6 +80,12 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()).code, 2);
   std::ofstream(dir / "bad.bin") << "not a policy";
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()).code, 2);
+  // --task-override: other conditions for the same policy; its inputs cannot change
+  std::ofstream(dir / "floor.yaml") << "task:\n  randomization:\n    friction: {min: 0.45, max: 0.45}\n";
+  std::ofstream(dir / "heading.yaml") << "task:\n  observations:\n    heading: true\n";
+  const std::string eval = "eval --policy " + (dir / "policy.bin").string() + " --episodes 2";
+  EXPECT_EQ(RunUmv(eval + " --task-override " + (dir / "floor.yaml").string()).code, 0);
+  EXPECT_EQ(RunUmv(eval + " --task-override " + (dir / "heading.yaml").string()).code, 2);
 }
 
 }  // namespace

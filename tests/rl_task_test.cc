@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <numbers>
 
@@ -631,6 +633,17 @@ TEST(LineRideEnvTest, RandomizationStaysInsideAndCoversItsRanges) {
   EXPECT_TRUE(covers(g_lo, g_hi, c.randomization.gains));
   EXPECT_GT(delays[0], 100);
   EXPECT_GT(delays[1], 100);
+  // in physics steps (task.randomization.action_delay_unit): the same draw, the other field
+  TaskConfig physics;
+  physics.randomization.action_delay_unit = "physics";
+  auto penv = MakeEnv(o, physics);
+  int physics_delays[2] = {0, 0};
+  for (std::uint64_t seed = 0; seed < 300; ++seed) {
+    penv->Reset(DeriveSeed(5, seed));
+    ASSERT_EQ(penv->randomization().action_delay_steps, 0);
+    ++physics_delays[penv->randomization().action_delay_physics_steps];
+  }
+  EXPECT_EQ(physics_delays[1], delays[1]);
   EXPECT_GE(v_lo, -1.0);
   EXPECT_LE(v_hi, 2.0);
   EXPECT_LT(v_lo, -0.9);
@@ -731,6 +744,32 @@ TEST(VecEnvTest, BitIdenticalWhateverTheThreadCount) {
   EXPECT_GT(one.second, 0);  // random actions fall: auto-reset was exercised
 }
 
+// umv eval --task-override: the file's keys over the policy's task, the rest kept; the
+// policy's inputs cannot change.
+TEST(TaskConfigTest, OverrideSetsItsKeysKeepsTheRestAndRefusesInputChanges) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "umv_override_test";
+  std::filesystem::create_directories(dir);
+  const std::string floor = (dir / "floor.yaml").string(), heading = (dir / "heading.yaml").string();
+  std::ofstream(floor) << "task:\n  randomization:\n    friction: {min: 0.45, max: 0.45}\n"
+                          "    action_delay_unit: physics\n";
+  std::ofstream(heading) << "task:\n  observations:\n    heading: true\n";
+  TaskConfig policy;
+  policy.rewards.line = 7.0;
+  const TaskConfig t = OverrideTask(policy, floor);
+  EXPECT_EQ(t.randomization.friction.min, 0.45);
+  EXPECT_EQ(t.randomization.friction.max, 0.45);
+  EXPECT_EQ(t.randomization.action_delay_unit, "physics");
+  EXPECT_EQ(t.rewards.line, 7.0);  // kept
+  try {
+    (void)OverrideTask(policy, heading);
+    ADD_FAILURE() << "an override changed the observation";
+  } catch (const common::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), heading + ": task.method and task.observations set the "
+                                               "policy's inputs; leave them out of an override");
+  }
+  EXPECT_THROW((void)OverrideTask(policy, (dir / "missing.yaml").string()), common::ConfigError);
+}
+
 TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
   // the task section of the shipped training configuration is the compiled-in default
   EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task),
@@ -749,6 +788,8 @@ TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
             "c.yaml: task.episode.switch_s.min (6) must not exceed task.episode.switch_s.max (5)");
   EXPECT_EQ(error("task:\n  randomization:\n    kicks: maybe\n"),
             "c.yaml: task.randomization.kicks: expected true or false, got \"maybe\"");
+  EXPECT_EQ(error("task:\n  randomization:\n    action_delay_unit: ms\n"),
+            "c.yaml: task.randomization.action_delay_unit: expected policy or physics, got \"ms\"");
 }
 
 }  // namespace

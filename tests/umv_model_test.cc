@@ -291,6 +291,41 @@ TEST(UmvModelTest, ActionDelayAppliesThePreviousAction) {
   EXPECT_THROW(sim.SetAction({NAN, 0, 0, 0}), std::invalid_argument);
 }
 
+// A delay in physics steps: the previous action holds for that many physics steps of the
+// policy step, then the new one applies; a snapshot taken in between restores the hold.
+TEST(UmvModelTest, PhysicsStepDelayHoldsThePreviousActionForThatManySteps) {
+  UmvSim sim(UmvParams{});
+  ASSERT_EQ(sim.params().sim.decimation, 4);
+  Randomization r;
+  r.action_delay_physics_steps = 3;
+  sim.SetRandomization(r);
+  const Action a0 = sim.applied_action(), a1 = sim.NominalAction(2.0);
+  sim.SetAction(a1);
+  const UmvState held = sim.Snapshot();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(sim.applied_action(), a0) << "physics step " << i;
+    ASSERT_EQ(sim.PhysicsStep(), StepStatus::kOk);
+  }
+  EXPECT_EQ(sim.applied_action(), a1);
+  ASSERT_EQ(sim.PhysicsStep(), StepStatus::kOk);
+  const UmvState after = sim.Snapshot();
+  sim.Restore(held);
+  EXPECT_EQ(sim.applied_action(), a0);
+  for (int i = 0; i < 4; ++i) ASSERT_EQ(sim.PhysicsStep(), StepStatus::kOk);
+  EXPECT_TRUE(sim.Snapshot() == after);
+  // 1 physics step: the first of the policy step
+  r.action_delay_physics_steps = 1;
+  sim.SetRandomization(r);
+  const Action a2 = sim.NominalAction(0.5);
+  sim.SetAction(a2);
+  EXPECT_EQ(sim.applied_action(), a1);
+  ASSERT_EQ(sim.PhysicsStep(), StepStatus::kOk);
+  EXPECT_EQ(sim.applied_action(), a2);
+  // a whole policy step is action_delay_steps' job
+  r.action_delay_physics_steps = 4;
+  EXPECT_THROW(sim.SetRandomization(r), std::invalid_argument);
+}
+
 TEST(UmvModelTest, RandomizationScalesMassAndMotorStrength) {
   UmvSim sim(UmvParams{});
   Randomization r;

@@ -77,7 +77,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   AddRandom(f, d + "friction", dr.friction, 0.0, 10.0, "friction coefficient scale");
   AddRandom(f, d + "motor_strength", dr.motor_strength, 0.0, 10.0, "motor strength ratio");
   AddRandom(f, d + "gains", dr.gains, 0.01, 10.0, "actuator gain scale");
-  f.push_back({d + "action_delay", &dr.action_delay, 0, 0, "-", "action delay U{0, 1} policy steps"});
+  f.push_back({d + "action_delay", &dr.action_delay, 0, 0, "-", "action delay U{0, 1} steps"});
+  f.push_back({d + "action_delay_unit", &dr.action_delay_unit, 0, 0, "-", "policy (0 or 20 ms) or physics (0 or 5 ms) steps"});
   f.push_back({d + "observation_noise", &dr.observation_noise, 0, 0, "-", "add observation noise"});
   f.push_back({d + "noise_joint_pos", &dr.noise_joint_pos, 0.0, 10.0, "rad", "joint position noise N(0, s)"});
   f.push_back({d + "noise_joint_vel", &dr.noise_joint_vel, 0.0, 100.0, "rad/s", "joint velocity noise N(0, s)"});
@@ -113,6 +114,9 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
   TaskConfig c = config;
   const Fields fields = TaskFields(c);
   common::CheckFieldRanges(fields, origin);
+  if (c.randomization.action_delay_unit != "policy" && c.randomization.action_delay_unit != "physics")
+    throw common::ConfigError(origin + ": task.randomization.action_delay_unit: expected policy or physics, got \"" +
+                              c.randomization.action_delay_unit + "\"");
   if (c.method != "lineride" && c.method != "wasabi")
     throw common::ConfigError(origin + ": task.method: expected lineride or wasabi, got \"" +
                               c.method + "\"");
@@ -129,6 +133,17 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
                                   ")");
     }
   }
+}
+
+TaskConfig OverrideTask(TaskConfig task, const std::string& path) {
+  const TaskConfig before = task;
+  common::ParseFields(common::ReadFile(path, "the task override", "a YAML file with a task: section"),
+                      TaskFields(task), path, "configs/train.yaml");
+  ValidateTaskConfig(task, path);
+  if (task.method != before.method || task.observations.heading != before.observations.heading)
+    throw common::ConfigError(path + ": task.method and task.observations set the policy's "
+                              "inputs; leave them out of an override");
+  return task;
 }
 
 TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin) {

@@ -211,14 +211,17 @@ void UmvSim::Reset(const InitialState& init) {
   const auto [q_upper, q_lower] = BoingAngles(init);
   state_applied_ = {q_upper, q_lower, init.fork, init.speed / params_.geometry.wheel_radius};
   pending_ = state_applied_;
+  hold_ = 0;
 }
 
 void UmvSim::SetRandomization(const Randomization& r) {
   engine::ThrowUnless(r.mass_scale > 0 && r.friction_scale >= 0 && r.motor_strength >= 0 &&
                           r.gain_scale > 0 &&
-                          (r.action_delay_steps == 0 || r.action_delay_steps == 1),
-                      "UmvSim::SetRandomization: scales must be positive and the action delay "
-                      "0 or 1 steps");
+                          (r.action_delay_steps == 0 || r.action_delay_steps == 1) &&
+                          r.action_delay_physics_steps >= 0 &&
+                          r.action_delay_physics_steps < params_.sim.decimation,
+                      "UmvSim::SetRandomization: scales must be positive, the action delay "
+                      "0 or 1 policy steps and 0 to decimation - 1 physics steps");
   randomization_ = r;
   const std::array<BodyId, 6> ids = {bodies_.frame,      bodies_.fork,        bodies_.front_wheel,
                                      bodies_.rear_wheel, bodies_.boing_lower, bodies_.boing_upper};
@@ -236,11 +239,12 @@ void UmvSim::SetAction(const Action& action) {
   for (double v : action)
     engine::ThrowUnless(std::isfinite(v), "UmvSim::SetAction: non-finite action");
   const int delay = std::max(params_.sim.action_delay_steps, randomization_.action_delay_steps);
-  if (delay == 0) {
-    state_applied_ = action;
-  } else {
+  if (delay == 1) {
     state_applied_ = pending_;
-  }
+  } else if (randomization_.action_delay_physics_steps == 0) {
+    state_applied_ = action;
+  }  // else the previous action holds for the first physics steps (PhysicsStep)
+  hold_ = delay == 1 ? 0 : randomization_.action_delay_physics_steps;
   pending_ = action;
 }
 
@@ -279,7 +283,9 @@ void UmvSim::ApplyActuators() {
 
 StepStatus UmvSim::PhysicsStep() {
   ApplyActuators();
-  return world_->Step();
+  const StepStatus status = world_->Step();
+  if (hold_ > 0 && --hold_ == 0) state_applied_ = pending_;
+  return status;
 }
 
 StepStatus UmvSim::PolicyStep(const Action& action) {
@@ -348,12 +354,13 @@ Vec3 UmvSim::CenterOfMass() const {
   return sum / total;
 }
 
-UmvState UmvSim::Snapshot() const { return {world_->Snapshot(), pending_, state_applied_}; }
+UmvState UmvSim::Snapshot() const { return {world_->Snapshot(), pending_, state_applied_, hold_}; }
 
 void UmvSim::Restore(const UmvState& state) {
   world_->Restore(state.world);
   pending_ = state.pending;
   state_applied_ = state.applied;
+  hold_ = state.hold;
 }
 
 void UmvSim::SetRollConstraint(bool on) {

@@ -69,7 +69,10 @@ struct RandomizationConfig {
   RandomRange friction{true, 0.7, 1.5};         ///< friction coefficient scale
   RandomRange motor_strength{true, 0.85, 1.05}; ///< ratio
   RandomRange gains{true, 0.85, 1.15};          ///< actuator gain scale
-  bool action_delay = true;                     ///< delay U{0, 1} policy steps
+  bool action_delay = true;                     ///< delay U{0, 1} steps of action_delay_unit
+  /// "policy" (0 or 20 ms, the default) or "physics" (0 or 5 ms: IsaacLab's
+  /// DelayedPDActuator counts physics steps; the paper's table says "steps")
+  std::string action_delay_unit = "policy";
   bool observation_noise = true;
   double noise_joint_pos = 0.001;   ///< N(0, s) [rad]
   double noise_joint_vel = 0.1;     ///< N(0, s) [rad/s]
@@ -139,6 +142,10 @@ common::Fields TaskFields(TaskConfig& c, const std::string& prefix = "task.");
 TaskConfig ParseTaskConfig(const std::string& yaml_text, const std::string& origin);
 /// The YAML text of a config, as a `task:` section.
 std::string FormatTaskConfig(const TaskConfig& c);
+/// `task` with the keys of `path`'s `task:` section over it (umv eval --task-override: the
+/// same policy under other conditions). Keys that change the policy's inputs
+/// (task.method, task.observations) are refused; throws ConfigError naming the file.
+TaskConfig OverrideTask(TaskConfig task, const std::string& path);
 /// True for the WASABI-style baseline (method "wasabi").
 inline bool IsBaseline(const TaskConfig& c) { return c.method == "wasabi"; }
 /// Checks ranges and relations (min <= max); throws ConfigError naming `origin`.

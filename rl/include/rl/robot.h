@@ -50,7 +50,8 @@ struct PhysicsRandomization {
   double friction_scale = 1.0;
   double motor_strength = 1.0;
   double gain_scale = 1.0;
-  int action_delay_steps = 0;
+  int action_delay_steps = 0;          ///< 0 or 1 policy steps
+  int action_delay_physics_steps = 0;  ///< or this many physics steps of each policy step
 };
 
 /// Where a robot starts.

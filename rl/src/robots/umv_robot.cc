@@ -13,6 +13,7 @@ void UmvRobot::Reset(const RobotStart& start, const PhysicsRandomization& r) {
   ur.motor_strength = r.motor_strength;
   ur.gain_scale = r.gain_scale;
   ur.action_delay_steps = r.action_delay_steps;
+  ur.action_delay_physics_steps = r.action_delay_physics_steps;
   sim_.SetRandomization(ur);
   umv::InitialState init;
   init.yaw = start.yaw;
@@ -129,6 +130,7 @@ void UmvRobot::SaveState(BinaryWriter& out) const {
   out.Put(st.world.steps);
   out.Put(st.pending);
   out.Put(st.applied);
+  out.Put(st.hold);
   out.Put(max_contact_force_);
   out.Put(body_on_ground_);
 }
@@ -141,6 +143,7 @@ void UmvRobot::LoadState(BinaryReader& in) {
   st.world.steps = in.Get<std::int64_t>();
   st.pending = in.Get<umv::Action>();
   st.applied = in.Get<umv::Action>();
+  st.hold = in.Get<int>();
   sim_.Restore(st);
   max_contact_force_ = in.Get<double>();
   body_on_ground_ = in.Get<bool>();

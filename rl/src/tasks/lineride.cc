@@ -106,7 +106,10 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   randomization_.friction_scale = SampleScale(rng_, dr.friction, rand);
   randomization_.motor_strength = SampleScale(rng_, dr.motor_strength, rand);
   randomization_.gain_scale = SampleScale(rng_, dr.gains, rand);
-  randomization_.action_delay_steps = rand && dr.action_delay ? rng_.UniformInt(0, 1) : 0;
+  const int delay = rand && dr.action_delay ? rng_.UniformInt(0, 1) : 0;
+  const bool physics_delay = dr.action_delay_unit == "physics";
+  randomization_.action_delay_steps = physics_delay ? 0 : delay;
+  randomization_.action_delay_physics_steps = physics_delay ? delay : 0;
   RobotStart start;
   start.yaw = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
   start.speed = Sample(rng_, config_.episode.initial_speed);
@@ -494,7 +497,8 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   priv(PrivilegedObs::kFriction, randomization_.friction_scale);
   priv(PrivilegedObs::kMass, randomization_.mass_scale);
   priv(PrivilegedObs::kMotor, randomization_.motor_strength);
-  priv(PrivilegedObs::kDelay, randomization_.action_delay_steps);
+  priv(PrivilegedObs::kDelay,
+       randomization_.action_delay_steps + randomization_.action_delay_physics_steps);
   priv(PrivilegedObs::kAirborne, robot_->Airborne() ? 1.0 : 0.0);
 }
 

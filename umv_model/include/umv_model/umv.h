@@ -36,6 +36,10 @@ struct Randomization {
   double motor_strength = 1.0;  ///< multiplies every torque limit [-]
   double gain_scale = 1.0;      ///< multiplies kp and kd [-]
   int action_delay_steps = 0;   ///< 0 or 1 policy steps
+  /// 0 to decimation - 1: physics steps at the start of each policy step that still track
+  /// the previous action (IsaacLab's DelayedPDActuator counts its delay this way); with
+  /// action_delay_steps 1 the whole policy step does.
+  int action_delay_physics_steps = 0;
 };
 
 /// Where and how the UMV starts after a reset.
@@ -68,6 +72,7 @@ struct UmvState {
   engine::WorldState world;
   Action pending{};   ///< the action waiting out the delay
   Action applied{};   ///< the targets the actuators track now
+  int hold = 0;       ///< physics steps before `pending` is applied (the physics-step delay)
   friend bool operator==(const UmvState&, const UmvState&) = default;
 };
 
@@ -179,6 +184,7 @@ class UmvSim {
   Randomization randomization_;
   Action pending_{};
   Action state_applied_{};
+  int hold_ = 0;  // physics steps before pending_ is applied
 };
 
 }  // namespace umv

@@ -57,7 +57,7 @@ struct PrivilegedObs {
   static constexpr int kFriction = 10;    ///< 1: friction scale of the episode
   static constexpr int kMass = 11;        ///< 1: mass scale
   static constexpr int kMotor = 12;       ///< 1: motor strength
-  static constexpr int kDelay = 13;       ///< 1: action delay [policy steps]
+  static constexpr int kDelay = 13;       ///< 1: action delay [steps of its unit]
   static constexpr int kAirborne = 14;    ///< 1: 1 when no wheel touches the ground
   static constexpr int kSize = 15;
 };
