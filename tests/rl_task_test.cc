@@ -376,6 +376,33 @@ TEST(LineRideEnvTest, HeadingIsObservedInTheTriggerFrameWhenAskedFor) {
   EXPECT_NEAR(obs[Obs::kHeading + 1], std::cos(turned), 1e-5);
 }
 
+// The DDS service runs paper-observation policies on an environment that observes the
+// heading for another policy: EnvActor's `leading` hands them the first 25 numbers.
+TEST(LineRideEnvTest, A25InputPolicyActsOnTheLeadingNumbersOfTheHeadingObservation) {
+  LineRideOptions o;
+  o.randomize = false;
+  TaskConfig c;
+  c.observations.heading = true;
+  auto env = MakeEnv(o, c);
+  env->Reset(3);
+  for (int i = 0; i < 5; ++i) (void)env->Step(std::vector<float>{0.1f, 0.0f, 0.2f, 0.5f});
+  Rng rng(2);
+  const ActorCritic ac(Obs::kSize, PrivilegedObs::kSize, 4, PpoConfig{}, rng);
+  Policy p;
+  p.actor = ac.actor;
+  p.normalizer = ac.actor_normalizer;
+  p.log_std = ac.log_std;
+  std::vector<float> obs(27), priv(PrivilegedObs::kSize);
+  env->Observe(obs, priv);
+  MatF first = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1), expected;
+  p.Act(first, expected);
+  EnvActor actor;
+  const std::span<const float> a = actor.Act(p, *env, /*leading=*/true);
+  ASSERT_EQ(a.size(), 4u);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(a[static_cast<std::size_t>(k)], expected(k));
+  EXPECT_THROW((void)actor.Act(p, *env), std::invalid_argument);  // not without it
+}
+
 TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
   LineRideOptions o;
   o.randomize = false;

@@ -45,11 +45,12 @@ void Policy::Act(const MatF& obs, MatF& actions) const {
   actor.Forward(x, actions);
 }
 
-std::span<const float> EnvActor::Act(const Policy& policy, const Env& env) {
+std::span<const float> EnvActor::Act(const Policy& policy, const Env& env, bool leading) {
   obs_.resize(static_cast<std::size_t>(env.num_obs()));
   privileged_.resize(static_cast<std::size_t>(env.num_privileged()));
   env.Observe(obs_, privileged_);
-  x_ = Eigen::Map<const MatF>(obs_.data(), env.num_obs(), 1);
+  const int rows = leading ? std::min(policy.num_obs(), env.num_obs()) : env.num_obs();
+  x_ = Eigen::Map<const MatF>(obs_.data(), rows, 1);
   policy.Act(x_, action_);
   return {action_.data(), static_cast<std::size_t>(action_.size())};
 }

@@ -63,7 +63,7 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
 Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig& config)
     : policies_(std::move(policies)), config_(config) {
   if (policies_.empty()) throw common::ConfigError("umv serve: give at least one --policy");
-  const rl::TaskConfig task = TaskOf(policies_.front());
+  rl::TaskConfig task = TaskOf(policies_.front());
   limits_.speed_min(task.commands.speed.min);
   limits_.speed_max(task.commands.speed.max);
   limits_.yaw_rate_min(task.commands.yaw_rate.min);
@@ -79,17 +79,13 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
             fmt::format("{} and {}: both are for stunt {}; give one "
                         "policy per stunt",
                         policies_[j].path, p.path, p.stunt->name));
-    // one environment serves every policy: its action mapping and observation must be the same
+    // one environment serves every policy: its action mapping must be the same, and it
+    // observes the heading when any policy does (the others take the first 25 numbers)
     const rl::TaskConfig t = TaskOf(p);
     if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale)
       throw common::ConfigError(fmt::format(
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
           "same action mapping",
-          p.path, policies_.front().path));
-    if (t.observations.heading != task.observations.heading)
-      throw common::ConfigError(fmt::format(
-          "{}: task.observations.heading differs from {}'s; one service runs policies "
-          "trained with the same observation",
           p.path, policies_.front().path));
     // accepted commands: what every policy was trained on
     limits_.speed_min(std::max(limits_.speed_min(), t.commands.speed.min));
@@ -100,6 +96,8 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
     limits_.rho_max(std::min(limits_.rho_max(), t.commands.posture.max));
   }
 
+  for (const StuntPolicy& p : policies_)
+    task.observations.heading = task.observations.heading || TaskOf(p).observations.heading;
   // the task in deployment mode: commands and triggers from outside, no time limit
   rl::LineRideOptions options;
   options.auto_trigger = false;
@@ -249,7 +247,7 @@ void Deployment::ResetRobot(const std::string& reason) {
 StepOutput Deployment::Step() {
   // the active policy on the current observation
   const std::span<const float> action =
-      actor_.Act(policies_[static_cast<std::size_t>(active_)].policy, *env_);
+      actor_.Act(policies_[static_cast<std::size_t>(active_)].policy, *env_, /*leading=*/true);
   if (pending_push_ != 0.0) {
     env_->robot().Kick(Eigen::Vector3d(0.0, pending_push_, pending_push_));
     pending_push_ = 0.0;

@@ -38,7 +38,10 @@ struct Policy {
 class EnvActor {
  public:
   /// The policy's deterministic action for `env`'s observation; valid until the next call.
-  std::span<const float> Act(const Policy& policy, const Env& env);
+  /// With `leading`, a policy may take the first num_obs() numbers of a longer observation
+  /// (the DDS service: the paper's 25 of an environment that also observes the heading for
+  /// another policy; optional inputs come after them, rl::Obs).
+  std::span<const float> Act(const Policy& policy, const Env& env, bool leading = false);
 
  private:
   std::vector<float> obs_, privileged_;
