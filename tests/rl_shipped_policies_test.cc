@@ -53,6 +53,11 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     if (top > 0.1) {
       EXPECT_GT(r.mean_apex_height, 0.2);
     }
+    // a drift is a drift: about 90 degrees left with the rear tyre sliding sideways
+    if (stunt.name == "DriftTurn") {
+      EXPECT_NEAR(r.mean_final_yaw_deg, 90.0, 20.0);
+      EXPECT_GT(r.mean_rear_slip_max, 0.3);  // [m/s]; 1 mm, 0.04 m/s on a grippy floor
+    }
     // and it drives: at least one of 3 rides the whole 50 s driving test (a broken policy
     // falls in all; the shipped ones fell in none of 10)
     c.episodes = 3;

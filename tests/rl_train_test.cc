@@ -128,8 +128,11 @@ TEST(TrainConfigTest, EveryShippedTrainingConfigLoads) {
 // (their config.yaml), apart from the run length and threads given on the command line.
 TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
   const std::pair<std::string, std::string> runs[] = {
-      {"configs/driftturn.yaml", "policies/unfinished/driftturn/stage1"},
-      {"configs/driftturn_finetune.yaml", "policies/unfinished/driftturn"},
+      {"configs/driftturn.yaml", "policies/driftturn/stage1"},
+      {"configs/driftturn_finetune.yaml", "policies/driftturn/stage2"},
+      {"configs/driftturn_stage3.yaml", "policies/driftturn/stage3"},
+      {"configs/driftturn_heading.yaml", "policies/driftturn/stage4"},
+      {"configs/driftturn_polish.yaml", "policies/driftturn"},
       {"configs/largehop_finetune.yaml", "policies/largehop"},
       {"configs/train.yaml", "policies/minihop"},
       {"configs/train.yaml", "policies/largehop/stage1"},

@@ -178,6 +178,34 @@ TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
   EXPECT_GE(res["trigger_time"].get<double>(), 3.0);  // after the 3 s drive
 }
 
+// The DriftTurn policy observes its heading, MiniHop's does not: one service runs both, and
+// the MiniHop policy still hops on the leading 25 numbers of the heading observation.
+TEST_F(ServiceTest, PoliciesWithAndWithoutTheHeadingServeSideBySide) {
+  const std::string drift = "policies/driftturn/policy.bin";
+  ASSERT_TRUE(fs::exists(drift)) << drift << " does not exist";
+  Start(20.0, {"--policy", drift});
+  const fs::path script =
+      fs::temp_directory_path() / ("umv_mixed_" + std::to_string(getpid()) + ".txt");
+  std::ofstream(script) << "drive 1.0 0 for 3\nstunt minihop\nwait result 30\n"
+                           "drive 1.0 0 for 2\nstunt driftturn\nwait result 30\n";
+  const umv_test::UmvRun r =
+      umv_test::RunUmv("client --domain " + std::to_string(domain_) + " " + script.string());
+  fs::remove(script);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<nlohmann::json> results;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "result") results.push_back(j);
+  }
+  ASSERT_EQ(results.size(), 2u) << r.out;
+  EXPECT_EQ(results[0]["stunt"], "MiniHop");
+  EXPECT_EQ(results[0]["success"], true) << results[0].dump();
+  EXPECT_GT(results[0]["apex_height"].get<double>(), 0.1);
+  EXPECT_EQ(results[1]["stunt"], "DriftTurn");
+  EXPECT_GT(results[1]["waypoints_reached"].get<int>(), 0) << results[1].dump();
+}
+
 TEST_F(ServiceTest, RecordsWhatItServed) {
   const std::string rec = (fs::temp_directory_path() /
                            ("umv_serve_rec_" + std::to_string(getpid()) + ".jsonl")).string();
