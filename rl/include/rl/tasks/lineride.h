@@ -44,6 +44,7 @@ struct Obs {
   /// (0 in driving mode), the last number.
   static constexpr int Phase(bool heading) { return heading ? kHeading + 2 : kSize; }
 };
+static_assert(Obs::Size(true, true) == Obs::kMaxSize && Obs::Phase(true) + 1 == Obs::kMaxSize);
 
 /// The critic's extra, privileged observation (the actor never sees it).
 struct PrivilegedObs {
