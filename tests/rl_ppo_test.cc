@@ -710,6 +710,17 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
   EXPECT_GT(mean_a2, 0.1);
 }
 
+// One rollout of `steps` steps with zero rewards and no episode ends.
+void ZeroRewardRollout(Ppo& ppo, const std::vector<float>& obs, const std::vector<float>& priv,
+                       std::vector<float>& actions, int n_env, int steps) {
+  const std::vector<float> rewards(static_cast<std::size_t>(n_env), 0.0f);
+  const std::vector<std::uint8_t> zeros(static_cast<std::size_t>(n_env), 0);
+  for (int t = 0; t < steps; ++t) {
+    ppo.Act(obs, priv, actions);
+    ppo.ProcessEnvStep(rewards, zeros, zeros);
+  }
+}
+
 // With nothing to learn (zero rewards) a strong entropy bonus pushes every log std up by about
 // lr per Adam step; ppo.max_noise_std stops it there, and an initial std above the bound is a
 // configuration error naming both keys.
@@ -722,13 +733,8 @@ TEST(PpoUpdateTest, EntropyBonusRaisesTheStdUpToMaxNoiseStdOnly) {
   const int n_env = 3;
   Ppo ppo(n_env, kObs, kPriv, kAct, c, 5, 1);
   std::vector<float> obs(n_env * kObs, 0.2f), priv(n_env * kPriv, 0.1f), actions(n_env * kAct);
-  const std::vector<float> rewards(n_env, 0.0f);
-  const std::vector<std::uint8_t> zeros(n_env, 0);
   for (int iteration = 0; iteration < 12; ++iteration) {
-    for (int t = 0; t < c.steps_per_env; ++t) {
-      ppo.Act(obs, priv, actions);
-      ppo.ProcessEnvStep(rewards, zeros, zeros);
-    }
+    ZeroRewardRollout(ppo, obs, priv, actions, n_env, c.steps_per_env);
     ppo.ComputeReturns(obs, priv);
     ppo.Update();
     if (iteration == 1) {  // two Adam steps of 0.05 each: not at the bound yet
@@ -760,12 +766,7 @@ TEST(PpoUpdateTest, MinNoiseStdLiftsTheStdAtTheFirstUpdate) {
   const int n_env = 3;
   Ppo ppo(n_env, kObs, kPriv, kAct, c, 5, 1);
   std::vector<float> obs(n_env * kObs, 0.2f), priv(n_env * kPriv, 0.1f), actions(n_env * kAct);
-  const std::vector<float> rewards(n_env, 0.0f);
-  const std::vector<std::uint8_t> zeros(n_env, 0);
-  for (int t = 0; t < c.steps_per_env; ++t) {
-    ppo.Act(obs, priv, actions);
-    ppo.ProcessEnvStep(rewards, zeros, zeros);
-  }
+  ZeroRewardRollout(ppo, obs, priv, actions, n_env, c.steps_per_env);
   for (int k = 0; k < kAct; ++k) EXPECT_FLOAT_EQ(ppo.model().log_std(k), static_cast<float>(std::log(0.1)));
   ppo.ComputeReturns(obs, priv);
   ppo.Update();

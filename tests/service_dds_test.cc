@@ -40,6 +40,14 @@ int NextDomain() {
   return 10 + static_cast<int>(getpid() % 27) * 8 + (next++ % 8);
 }
 
+// every line of `umv client`'s output, parsed (a line that is not JSON throws)
+std::vector<nlohmann::json> JsonLines(const std::string& out) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
@@ -73,6 +81,17 @@ class ServiceTest : public ::testing::Test {
     auto client = std::make_unique<ServiceClient>(c);
     EXPECT_TRUE(client->WaitForService(15s)) << "no service on domain " << domain_ << "\n" << Log();
     return client;
+  }
+
+  // `umv client` on `text` (a script file) against this test's service
+  umv_test::UmvRun RunScript(const std::string& text) const {
+    const fs::path script = fs::temp_directory_path() / ("umv_script_" + std::to_string(getpid()) +
+                                                         "_" + std::to_string(domain_) + ".txt");
+    std::ofstream(script) << text;
+    umv_test::UmvRun r =
+        umv_test::RunUmv("client --domain " + std::to_string(domain_) + " " + script.string());
+    fs::remove(script);
+    return r;
   }
 
   std::string Log() const {
@@ -149,18 +168,11 @@ std::size_t CountResults(const ServiceClient& c, const std::string& request_id) 
 
 TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
   Start(20.0);
-  const fs::path script =
-      fs::temp_directory_path() / ("umv_e2e_" + std::to_string(getpid()) + ".txt");
-  std::ofstream(script) << "# drive up to speed, hop, drive on\n"
-                           "drive 1.0 0 for 3\nstunt minihop\nwait result 30\ndrive 1.0 0 for 1\n";
-  const umv_test::UmvRun r =
-      umv_test::RunUmv("client --domain " + std::to_string(domain_) + " " + script.string());
-  fs::remove(script);
+  const umv_test::UmvRun r = RunScript("# drive up to speed, hop, drive on\n"
+                                       "drive 1.0 0 for 3\nstunt minihop\nwait result 30\ndrive 1.0 0 for 1\n");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   std::vector<nlohmann::json> results, accepted;
-  std::istringstream lines(r.out);
-  for (std::string line; std::getline(lines, line);) {
-    const auto j = nlohmann::json::parse(line);  // every line is JSON
+  for (const nlohmann::json& j : JsonLines(r.out)) {  // every line is JSON
     if (j["type"] == "result") results.push_back(j);
     if (j["type"] == "status" && j["kind"] == "accepted") accepted.push_back(j);
   }
@@ -184,20 +196,12 @@ TEST_F(ServiceTest, PoliciesWithAndWithoutTheHeadingServeSideBySide) {
   const std::string drift = "policies/driftturn/policy.bin";
   ASSERT_TRUE(fs::exists(drift)) << drift << " does not exist";
   Start(20.0, {"--policy", drift});
-  const fs::path script =
-      fs::temp_directory_path() / ("umv_mixed_" + std::to_string(getpid()) + ".txt");
-  std::ofstream(script) << "drive 1.0 0 for 3\nstunt minihop\nwait result 30\n"
-                           "drive 1.0 0 for 2\nstunt driftturn\nwait result 30\n";
-  const umv_test::UmvRun r =
-      umv_test::RunUmv("client --domain " + std::to_string(domain_) + " " + script.string());
-  fs::remove(script);
+  const umv_test::UmvRun r = RunScript("drive 1.0 0 for 3\nstunt minihop\nwait result 30\n"
+                                       "drive 1.0 0 for 2\nstunt driftturn\nwait result 30\n");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   std::vector<nlohmann::json> results;
-  std::istringstream lines(r.out);
-  for (std::string line; std::getline(lines, line);) {
-    const auto j = nlohmann::json::parse(line);
+  for (const nlohmann::json& j : JsonLines(r.out))
     if (j["type"] == "result") results.push_back(j);
-  }
   ASSERT_EQ(results.size(), 2u) << r.out;
   EXPECT_EQ(results[0]["stunt"], "MiniHop");
   EXPECT_EQ(results[0]["success"], true) << results[0].dump();
