@@ -84,12 +84,6 @@ void InsertInputs(StoredNet& net, const Mlp& to, int at, int extra) {
   net.var.insert(net.var.begin() + at, static_cast<std::size_t>(extra), 1.0);
 }
 
-StoredNet GetNet(BinaryReader& in) {
-  StoredNet n;
-  n.params = in.GetVector<float>();
-  return n;
-}
-
 void GetStats(BinaryReader& in, StoredNet& n) {
   n.mean = in.GetVector<double>();
   n.var = in.GetVector<double>();
@@ -468,7 +462,9 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     const int iteration = p.Get<int>();
     const std::int64_t env_steps = p.Get<std::int64_t>();
     ActorCritic& m = ppo_->model();
-    StoredNet actor = GetNet(p), critic = GetNet(p);
+    StoredNet actor, critic;
+    actor.params = p.GetVector<float>();
+    critic.params = p.GetVector<float>();
     GetParams(p, std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
               "the checkpoint's action std");
     GetStats(p, actor);

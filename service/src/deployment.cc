@@ -87,6 +87,7 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
           "same action mapping",
           p.path, policies_.front().path));
+    task.observations.heading = task.observations.heading || t.observations.heading;
     // accepted commands: what every policy was trained on
     limits_.speed_min(std::max(limits_.speed_min(), t.commands.speed.min));
     limits_.speed_max(std::min(limits_.speed_max(), t.commands.speed.max));
@@ -96,8 +97,6 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
     limits_.rho_max(std::min(limits_.rho_max(), t.commands.posture.max));
   }
 
-  for (const StuntPolicy& p : policies_)
-    task.observations.heading = task.observations.heading || TaskOf(p).observations.heading;
   // the task in deployment mode: commands and triggers from outside, no time limit
   rl::LineRideOptions options;
   options.auto_trigger = false;
