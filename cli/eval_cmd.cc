@@ -62,8 +62,9 @@ void RunEval(const EvalOptions& o) {
   const rl::EvalResult r = rl::Evaluate(policy, stunt, task, params, config);
   if (rl::Communicator::World().rank() != 0) return;  // under mpirun: rank 0 has the result
 
-  fmt::print("{} on {}: {} episodes, {} stunts triggered\n", o.policy, stunt.name, r.episodes,
-             r.attempts);
+  fmt::print("{} on {}{}: {} episodes, {} stunts triggered\n", o.policy, stunt.name,
+             config.level < 1.0 ? fmt::format(" at curriculum level {:.2f}", config.level) : "",
+             r.episodes, r.attempts);
   fmt::print("  success rate {:.1f}% ({} of {}), mean score {:.2f} of {}; scores 0/1/2/3: "
              "{}/{}/{}/{}\n",
              100.0 * r.success_rate, r.successes, r.attempts, r.mean_score,
@@ -79,6 +80,11 @@ void RunEval(const EvalOptions& o) {
                r.mean_final_yaw_deg, r.mean_pitch_rotation_deg, r.mean_rear_slip_max,
                r.mean_rear_slip_distance, r.mean_rear_slip_angle_max_deg);
   }
+  if (r.failed_measured > 0)
+    fmt::print("  failed stunts ({}) up to the failure: apex {:.3f} m, heading change {:.1f} deg, "
+               "pitch rotation {:.1f} deg\n",
+               r.failed_measured, r.failed_mean_apex_height, r.failed_mean_final_yaw_deg,
+               r.failed_mean_pitch_rotation_deg);
   if (r.pitch_samples > 0)
     fmt::print("  pitch at 15 cm before landing: mean {:.1f} deg (min {:.1f}, max {:.1f}, {} "
                "stunts)\n",
@@ -129,6 +135,11 @@ void AddEvalCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--params", o->params, "UMV parameter file; default: built in")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--level", o->config.level,
+                  "curriculum level to run the stunt at, with the policy's curriculum settings "
+                  "(the training log's 'level'); 1 = the stunt file")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--no-randomization", o->no_randomization, "evaluate without domain randomization");
   cmd->add_option("--task-override", o->task_override,
                   "YAML file whose task: keys replace the policy's own (an ablation: one "

@@ -51,6 +51,7 @@ task:
     joint_limits: -1                     # [1/s] per joint outside its limits
     speed_limit: -3                      # [s/m^2] max(v - threshold, 0)^2
     speed_limit_threshold: 2             # [m/s] speed penalty starts here
+    stunt_speed_limit_threshold: 100     # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
     termination: 0                       # [-] once on a failure termination
     fork_target_limit: 0                 # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
   randomization:
@@ -95,6 +96,7 @@ task:
     margin_start: 1                      # [-] margin factor at the start, back to 1 at the end
     threshold_start: 1                   # [-] key-orientation threshold factor at the start
     length_start: 1                      # [-] fraction of the waypoints kept at the start, all at the end
+    assist_torque_start: 0               # [N m] nose-up torque on the base during a sequence at the start, none at the end (ours)
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window

@@ -182,6 +182,22 @@ TEST(EngineTest, ContactMaterialsArePerPairAndSymmetric) {
   EXPECT_THROW(w.SetContactMaterial(a, b, m), std::invalid_argument);
 }
 
+TEST(EngineTest, AddTorqueChangesTheSpinByTheImpulseOverTheInertiaForOneStep) {
+  // a free box spun about a principal axis: I (w1 - w0) = T h, no gyroscopic term
+  World w(NoGravity());
+  const MassProperties m = BoxMass(3.0, Vec3(0.4, 0.2, 0.1));
+  const BodyId b = w.AddBody("box", m, Vec3::Zero(), Quat::Identity());
+  const double torque = 1.5, h = w.config().dt;
+  w.AddTorque(b, Vec3(0, torque, 0));
+  ASSERT_EQ(w.Step(), StepStatus::kOk);
+  const double spin = torque * h / m.inertia(1, 1);
+  EXPECT_NEAR(w.angular_velocity(b).y(), spin, 1e-12);
+  EXPECT_NEAR(w.angular_velocity(b).x(), 0.0, 1e-12);
+  ASSERT_EQ(w.Step(), StepStatus::kOk);  // for one step only
+  EXPECT_NEAR(w.angular_velocity(b).y(), spin, 1e-12);
+  EXPECT_THROW(w.AddTorque(b, Vec3(std::nan(""), 0, 0)), std::exception);
+}
+
 TEST(EngineTest, BoxMassIsTheSolidBoxInertia) {
   const MassProperties m = BoxMass(12.0, Vec3(1.0, 2.0, 3.0));
   EXPECT_DOUBLE_EQ(m.inertia(0, 0), 12.0 * (4.0 + 9.0) / 12.0);

@@ -53,6 +53,12 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
   int failed = 0;
   for (const auto& [reason, n] : a.failures) failed += n;
   EXPECT_EQ(a.successes + failed, a.attempts);  // every triggered stunt has one outcome
+  // the failed attempts' measurements: every one that has an end event
+  const int unmeasured = a.failures.contains("episode_terminated") ? a.failures.at("episode_terminated") : 0;
+  EXPECT_EQ(a.failed_measured, failed - unmeasured);
+  ASSERT_GT(a.failed_measured, 0);
+  EXPECT_GE(a.failed_mean_apex_height, 0.0);
+  EXPECT_LT(a.failed_mean_apex_height, 0.1);  // an untrained policy does not hop
   if (a.attempts > 0) {
     EXPECT_DOUBLE_EQ(a.success_rate, static_cast<double>(a.successes) / a.attempts);
   }
@@ -86,6 +92,13 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   const std::string eval = "eval --policy " + (dir / "policy.bin").string() + " --episodes 2";
   EXPECT_EQ(RunUmv(eval + " --task-override " + (dir / "floor.yaml").string()).code, 0);
   EXPECT_EQ(RunUmv(eval + " --task-override " + (dir / "heading.yaml").string()).code, 2);
+  // --level: the stunt at a curriculum level, in (0, 1]
+  const umv_test::UmvRun level = RunUmv(eval + " --level 0.5");
+  EXPECT_EQ(level.code, 0);
+  EXPECT_NE(level.out.find("MiniHop at curriculum level 0.50"), std::string::npos) << level.out;
+  const umv_test::UmvRun zero = RunUmv(eval + " --level 0");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("--level"), std::string::npos) << zero.err;
 }
 
 }  // namespace

@@ -314,6 +314,30 @@ TEST(LineRideEnvTest, ForkTargetLimitTermPenalizesAForkTargetPastItsStop) {
   EXPECT_EQ(plain->last_terms()[kForkTargetLimitTerm], 0.0);
 }
 
+TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  TaskConfig c;
+  c.rewards.speed_limit = -10.0;
+  c.rewards.speed_limit_threshold = 2.0;
+  c.rewards.stunt_speed_limit_threshold = 0.5;
+  auto env = MakeEnv(o, c);
+  env->Reset(3);
+  env->SetCommand({1.0, 0.0, {0.5, 0.5}});
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+  const double v = env->robot().base().linear_velocity.head<2>().norm();
+  ASSERT_GT(v, 0.6);
+  ASSERT_LT(v, 2.0);
+  EXPECT_EQ(env->last_terms()[kSpeedLimitTerm], 0.0);  // driving: below 2 m/s
+  ASSERT_TRUE(env->TriggerStunt());
+  (void)env->Step(drive);
+  const double u = env->robot().base().linear_velocity.head<2>().norm();
+  EXPECT_NEAR(env->last_terms()[kSpeedLimitTerm], -10.0 * (u - 0.5) * (u - 0.5) * kDt, 1e-12);
+}
+
 TEST(LineRideEnvTest, ObservationLayout) {
   LineRideOptions o;
   o.randomize = false;
@@ -493,6 +517,66 @@ TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
   EXPECT_EQ(half.waypoints.size(), 8u);
   ASSERT_EQ(half.key_orientations.size(), 1u);  // the sequence goes with waypoint 16's key
   EXPECT_EQ(half.key_orientations[0].waypoint, 3);
+}
+
+// The nose's height (the forward axis' z) each step after a trigger on WithSequence(), the
+// assist curriculum at `level`; `entered` is the first step with the sequence tracked.
+std::vector<double> NoseAfterTrigger(double assist, double level, int& entered) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  TaskConfig c;
+  c.curriculum.height_start = 0.6;
+  c.curriculum.assist_torque_start = assist;
+  LineRideEnv env(std::make_unique<UmvRobot>(umv::UmvParams{}),
+                  std::make_shared<const StuntSpec>(WithSequence()), c, o);
+  env.Reset(3);
+  env.SetDifficulty(level);
+  env.SetCommand({1.0, 0.0, {0.5, 0.5}});
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (int i = 0; i < 50; ++i) EXPECT_FALSE(env.Step(drive).done());
+  EXPECT_TRUE(env.TriggerStunt());
+  std::vector<double> nose;
+  entered = -1;
+  for (int i = 0; i < 60 && env.mode() == Mode::kStunt; ++i) {
+    if (entered < 0 && env.tracker().in_sequence()) entered = i;
+    (void)env.Step(drive);
+    nose.push_back((env.robot().base().orientation * Vec3::UnitX()).z());
+  }
+  return nose;
+}
+
+TEST(LineRideEnvTest, AssistTorquePitchesNoseUpDuringTheSequenceAndFadesWithTheLevel) {
+  EXPECT_EQ(CurriculumLeft(TaskConfig{}.curriculum, 0.4), 1.0);
+  CurriculumConfig cu;
+  cu.height_start = 0.6;
+  EXPECT_NEAR(CurriculumLeft(cu, 0.8), 0.5, 1e-12);
+  EXPECT_EQ(CurriculumLeft(cu, 1.0), 0.0);
+  cu.height_start = 1.0;
+  EXPECT_EQ(CurriculumLeft(cu, 1.0), 0.0);  // no height curriculum, no assist
+
+  int entered = -1, e_full = -1, e_half = -1, e_done = -1;
+  const std::vector<double> plain = NoseAfterTrigger(0.0, 0.6, entered);
+  const std::vector<double> full = NoseAfterTrigger(20.0, 0.6, e_full);
+  const std::vector<double> half = NoseAfterTrigger(20.0, 0.8, e_half);
+  const std::vector<double> done = NoseAfterTrigger(20.0, 1.0, e_done);
+  ASSERT_GT(entered, 0);  // the start key is met on the way to waypoint 0
+  ASSERT_EQ(e_full, entered);
+  ASSERT_EQ(e_half, entered);
+  const auto k = static_cast<std::size_t>(entered);
+  ASSERT_GT(std::min({plain.size(), full.size(), half.size()}), k + 5);
+  // nothing before the sequence: the same trajectory bit for bit
+  for (std::size_t i = 0; i < k; ++i) {
+    EXPECT_EQ(full[i], plain[i]) << i;
+    EXPECT_EQ(half[i], plain[i]) << i;
+  }
+  // then nose up, half as much at level 0.8 (a torque half as large, the response linear)
+  const double up_full = full[k + 4] - plain[k + 4], up_half = half[k + 4] - plain[k + 4];
+  EXPECT_GT(up_full, 1e-4);  // 6.4e-4 with both wheels down (the weight holds the nose)
+  EXPECT_NEAR(up_half / up_full, 0.5, 0.01);
+  // none at level 1
+  EXPECT_EQ(done, NoseAfterTrigger(0.0, 1.0, e_done));
 }
 
 TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {

@@ -338,6 +338,13 @@ void World::AddForce(BodyId b, const Vec3& force) {
                 force.z());
 }
 
+void World::AddTorque(BodyId b, const Vec3& torque) {
+  CheckBody(b);
+  ThrowUnless(torque.allFinite(), "World::AddTorque: non-finite torque for '" + body_name(b) + "'");
+  dBodyAddTorque(impl_->bodies[static_cast<std::size_t>(b.index)], torque.x(), torque.y(),
+                 torque.z());
+}
+
 // ---- geoms --------------------------------------------------------------------------------
 
 namespace {

@@ -68,6 +68,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "joint_limits", &w.joint_limits, -1e6, 0.0, "1/s", "per joint outside its limits"});
   f.push_back({r + "speed_limit", &w.speed_limit, -1e6, 0.0, "s/m^2", "max(v - threshold, 0)^2"});
   f.push_back({r + "speed_limit_threshold", &w.speed_limit_threshold, 0.0, 100.0, "m/s", "speed penalty starts here"});
+  f.push_back({r + "stunt_speed_limit_threshold", &w.stunt_speed_limit_threshold, 0.0, 100.0, "m/s", "in stunt mode the penalty starts at the lower threshold (ours)"});
   f.push_back({r + "termination", &w.termination, -1e6, 0.0, "-", "once on a failure termination"});
   f.push_back({r + "fork_target_limit", &w.fork_target_limit, -1e6, 0.0, "1/(rad^2 s)", "fork target beyond the fork's stops, squared excess"});
 
@@ -104,6 +105,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "margin_start", &cu.margin_start, 1.0, 10.0, "-", "margin factor at the start, back to 1 at the end"});
   f.push_back({h + "threshold_start", &cu.threshold_start, 1.0, 10.0, "-", "key-orientation threshold factor at the start"});
   f.push_back({h + "length_start", &cu.length_start, 0.01, 1.0, "-", "fraction of the waypoints kept at the start, all at the end"});
+  f.push_back({h + "assist_torque_start", &cu.assist_torque_start, 0.0, 1e4, "N m", "nose-up torque on the base during a sequence at the start, none at the end (ours)"});
   f.push_back({h + "height_step", &cu.height_step, 0.01, 1.0, "-", "height scale added at each promotion"});
   f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});

@@ -37,6 +37,7 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   options.randomize = config.randomize;
   options.record_events = true;
   LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
+  env.SetDifficulty(config.level);
   env.Reset(seed);
   Rng rng(DeriveSeed(seed, 0xE7A1));
   EnvActor actor;
@@ -364,6 +365,10 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
                              ? stunt.key_orientations[static_cast<std::size_t>(e.key)].waypoint
                              : e.waypoint;
         if (goal >= 0) ++r.failures_by_waypoint[goal + 1];
+        ++r.failed_measured;
+        r.failed_mean_apex_height += e.metrics.apex_height;
+        r.failed_mean_final_yaw_deg += e.metrics.final_yaw_deg;
+        r.failed_mean_pitch_rotation_deg += e.metrics.pitch_rotation_deg;
         continue;
       }
       const StuntMetrics& m = e.metrics;
@@ -395,6 +400,10 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
                          &r.mean_pitch_rotation_deg, &r.mean_rear_slip_max,
                          &r.mean_rear_slip_distance, &r.mean_rear_slip_angle_max_deg})
       *mean /= r.successes;
+  if (r.failed_measured > 0)
+    for (double* mean : {&r.failed_mean_apex_height, &r.failed_mean_final_yaw_deg,
+                         &r.failed_mean_pitch_rotation_deg})
+      *mean /= r.failed_measured;
   if (r.pitch_samples > 0) r.mean_pitch_at_15cm_deg /= r.pitch_samples;
   r.success_rate = r.attempts > 0 ? static_cast<double>(r.successes) / r.attempts : 0.0;
   r.mean_score = static_cast<double>(r.successes) / std::max(1, r.episodes);
@@ -425,6 +434,10 @@ std::string EvalResult::ToJson(const std::string& policy, const std::string& stu
   j["mean_rear_slip_max"] = mean_rear_slip_max;
   j["mean_rear_slip_distance"] = mean_rear_slip_distance;
   j["mean_rear_slip_angle_max_deg"] = mean_rear_slip_angle_max_deg;
+  j["failed_measured"] = failed_measured;
+  j["failed_mean_apex_height"] = failed_mean_apex_height;
+  j["failed_mean_final_yaw_deg"] = failed_mean_final_yaw_deg;
+  j["failed_mean_pitch_rotation_deg"] = failed_mean_pitch_rotation_deg;
   j["pitch_samples"] = pitch_samples;
   j["mean_pitch_at_15cm_deg"] = mean_pitch_at_15cm_deg;
   j["min_pitch_at_15cm_deg"] = min_pitch_at_15cm_deg;

@@ -139,6 +139,8 @@ class World {
   void SetVelocity(BodyId b, const Vec3& linear, const Vec3& angular);
   /// Adds a force at the centre of mass for the next step only [N].
   void AddForce(BodyId b, const Vec3& force);
+  /// Adds a torque (world frame) for the next step only [N m].
+  void AddTorque(BodyId b, const Vec3& torque);
 
   // ---- collision geoms -----------------------------------------------------------------
   /// A box attached to body b, offset in the body frame. Collides with the ground.

@@ -58,6 +58,8 @@ struct RewardConfig {
   double joint_limits = -1.0;         ///< per violating joint, per second
   double speed_limit = -3.0;          ///< times max(v - threshold, 0)^2, per second
   double speed_limit_threshold = 2.0; ///< [m/s]
+  double stunt_speed_limit_threshold = 100.0;  ///< [m/s] in stunt mode the penalty starts at the
+                                               ///< lower of this and speed_limit_threshold (ours)
   double termination = 0.0;           ///< once on a failure termination (not in the paper)
   double fork_target_limit = 0.0;     ///< times the squared excess of the fork target beyond
                                       ///< the fork's stops, per second (not in the paper)
@@ -106,6 +108,9 @@ struct CurriculumConfig {
   double margin_start = 1.0;  ///< margin factor at the start, 1 at level 1 [-]
   double threshold_start = 1.0;  ///< key-orientation threshold factor at the start [-]
   double length_start = 1.0;  ///< fraction of the waypoints kept at the start, 1 at level 1 [-]
+  /// Backward (nose-up) torque on the base while a sequence-based key orientation is being
+  /// tracked, at the start; none at level 1 (ours: "training wheels" for the Backflip) [N m].
+  double assist_torque_start = 0.0;
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]

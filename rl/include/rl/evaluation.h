@@ -25,6 +25,9 @@ struct EvalConfig {
   double max_episode_s = 60.0;   ///< safety cap per episode [s]
   int trajectories = 0;          ///< keep the base paths of the first N attempts (reports)
   bool record = false;           ///< record every episode (EvalResult::recording)
+  /// Curriculum level the stunt runs at (StuntAtLevel with the policy's curriculum, and its
+  /// assist): 1 = the stunt file, lower to see how a run fares where its training stands.
+  double level = 1.0;
 };
 
 /// The base path of one attempt in the trigger frame, one point per policy step.
@@ -53,6 +56,11 @@ struct EvalResult {
   /// sideways [m] and the peak slip angle [deg] per attempt
   double mean_rear_slip_max = 0.0, mean_rear_slip_distance = 0.0,
          mean_rear_slip_angle_max_deg = 0.0;
+  /// Of the failed attempts with an end event (how far a stunt not yet learned gets): count,
+  /// apex [m], heading change [deg] and pitch rotation [deg] up to the failure.
+  int failed_measured = 0;
+  double failed_mean_apex_height = 0.0, failed_mean_final_yaw_deg = 0.0,
+         failed_mean_pitch_rotation_deg = 0.0;
   int pitch_samples = 0;               ///< attempts whose rise fell through 0.15 m
   double mean_pitch_at_15cm_deg = 0.0, min_pitch_at_15cm_deg = 0.0, max_pitch_at_15cm_deg = 0.0;
   // driving

@@ -83,6 +83,10 @@ class Robot {
   [[nodiscard]] virtual bool Step(std::span<const double> targets) = 0;
   /// Adds `delta` to the base's linear velocity (a push) [m/s].
   virtual void Kick(const Eigen::Vector3d& delta) = 0;
+  /// An external torque on the base (world frame) during every following Step, until set
+  /// again; Reset clears it, SaveState leaves it out (the task sets it before every Step)
+  /// [N m]. The assist curriculum's (curriculum.assist_torque_start).
+  virtual void SetBaseTorque(const Eigen::Vector3d& torque) = 0;
 
   virtual BaseState base() const = 0;
   /// Writes joint positions (num_joint_positions) and velocities (num_joint_velocities).

@@ -1,6 +1,7 @@
 #include "rl/robots/umv_robot.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace rl {
 
@@ -21,6 +22,7 @@ void UmvRobot::Reset(const RobotStart& start, const PhysicsRandomization& r) {
   sim_.Reset(init);
   max_contact_force_ = 0.0;
   body_on_ground_ = false;
+  base_torque_.setZero();
 }
 
 bool UmvRobot::Step(std::span<const double> targets) {
@@ -30,7 +32,9 @@ bool UmvRobot::Step(std::span<const double> targets) {
   // physics steps of one policy step, with the contact and fall signals over all of them
   max_contact_force_ = 0.0;
   body_on_ground_ = false;
+  const bool torque = !base_torque_.isZero(0.0);
   for (int i = 0; i < sim_.params().sim.decimation; ++i) {
+    if (torque) sim_.world().AddTorque(sim_.bodies().frame, base_torque_);
     if (sim_.PhysicsStep() != engine::StepStatus::kOk) return false;
     max_contact_force_ = std::max(max_contact_force_, sim_.MaxWheelNormalForce());
     body_on_ground_ = body_on_ground_ || sim_.BodyTouchedGround();
@@ -45,6 +49,11 @@ void UmvRobot::Kick(const Eigen::Vector3d& delta) {
     const engine::BodyId b{i};
     w.SetVelocity(b, w.linear_velocity(b) + delta, w.angular_velocity(b));
   }
+}
+
+void UmvRobot::SetBaseTorque(const Eigen::Vector3d& torque) {
+  if (!torque.allFinite()) throw std::invalid_argument("UmvRobot::SetBaseTorque: non-finite torque");
+  base_torque_ = torque;
 }
 
 BaseState UmvRobot::base() const {

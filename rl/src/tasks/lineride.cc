@@ -26,10 +26,13 @@ double SampleScale(Rng& rng, const RandomRange& r, bool randomize) {
 
 }  // namespace
 
+double CurriculumLeft(const CurriculumConfig& c, double level) {
+  return c.height_start < 1.0 ? std::clamp((1.0 - level) / (1.0 - c.height_start), 0.0, 1.0) : 0.0;
+}
+
 StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double level) {
   StuntSpec out = ScaleStuntHeight(stunt, level);
-  // what is left of the curriculum: 1 at its start, 0 at level 1
-  const double left = c.height_start < 1.0 ? std::clamp((1.0 - level) / (1.0 - c.height_start), 0.0, 1.0) : 0.0;
+  const double left = CurriculumLeft(c, level);
   out.margin *= 1.0 + (c.margin_start - 1.0) * left;
   const std::size_t n = out.waypoints.size();
   const auto keep = std::clamp<std::size_t>(
@@ -160,6 +163,7 @@ void LineRideEnv::SetDifficulty(double level) {
 // the stunt at a curriculum level, for the tracker (which must not be running)
 void LineRideEnv::ApplyLevel(double level) {
   level_ = level;
+  assist_torque_ = config_.curriculum.assist_torque_start * CurriculumLeft(config_.curriculum, level);
   active_stunt_ = level == 1.0 ? stunt_
                                : std::make_shared<const StuntSpec>(
                                      StuntAtLevel(*stunt_, config_.curriculum, level));
@@ -330,6 +334,11 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     a[i] = std::clamp(action[i], -clip, clip);
     targets[i] = default_targets_[i] + config_.actions.scale[i] * static_cast<double>(a[i]);
   }
+  // the assist curriculum: nose up (about the base's -y axis) while a sequence is tracked
+  if (assist_torque_ > 0.0 && mode_ == Mode::kStunt && !baseline_ && tracker_.in_sequence())
+    robot_->SetBaseTorque(-assist_torque_ * (robot_->base().orientation * Vec3::UnitY()));
+  else
+    robot_->SetBaseTorque(Vec3::Zero());
   const bool healthy = robot_->Step(targets);
   time_ += dt_;
   ++steps_;
@@ -358,8 +367,10 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       smooth += d * d;
     }
     const double over_force = std::max(robot_->MaxContactForce() - w.contact_force_threshold, 0.0);
-    const double over_speed =
-        std::max(b.linear_velocity.head<2>().norm() - w.speed_limit_threshold, 0.0);
+    const double speed_threshold = mode_ == Mode::kStunt
+                                       ? std::min(w.speed_limit_threshold, w.stunt_speed_limit_threshold)
+                                       : w.speed_limit_threshold;
+    const double over_speed = std::max(b.linear_velocity.head<2>().norm() - speed_threshold, 0.0);
     const double steer = robot_->SteeringRate();
     terms_[kActionSmoothnessTerm] = w.action_smoothness * smooth * dt_;
     terms_[kForkVelocityTerm] = w.fork_velocity * steer * steer * dt_;

@@ -25,6 +25,7 @@ class UmvRobot final : public Robot {
   void Reset(const RobotStart& start, const PhysicsRandomization& randomization) override;
   [[nodiscard]] bool Step(std::span<const double> targets) override;
   void Kick(const Eigen::Vector3d& delta) override;
+  void SetBaseTorque(const Eigen::Vector3d& torque) override;
 
   BaseState base() const override;
   void ReadJoints(std::span<double> positions, std::span<double> velocities) const override;
@@ -51,6 +52,7 @@ class UmvRobot final : public Robot {
   umv::UmvSim sim_;
   double max_contact_force_ = 0.0;
   bool body_on_ground_ = false;
+  Eigen::Vector3d base_torque_ = Eigen::Vector3d::Zero();  // world frame [N m]
 };
 
 }  // namespace rl

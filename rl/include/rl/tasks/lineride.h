@@ -122,6 +122,9 @@ struct DrivingTracking {
 /// the key orientations on the waypoints cut off go, and a sequence goes with the
 /// position-based key that closes it.
 StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double level);
+/// What is left of the curriculum at `level`: 1 at c.height_start, 0 at level 1 (and always 0
+/// without a height curriculum).
+double CurriculumLeft(const CurriculumConfig& c, double level);
 
 /// How the task is run.
 struct LineRideOptions {
@@ -216,6 +219,7 @@ class LineRideEnv final : public Env {
   bool baseline_ = false;                          // task.method wasabi
   std::unique_ptr<TimeIndexedReference> reference_;  // of active_stunt_, baseline only
   double level_ = 1.0, pending_level_ = 1.0;      // curriculum level applied, to apply
+  double assist_torque_ = 0.0;                    // [N m] at level_ (curriculum.assist_torque_start)
   TaskConfig config_;
   LineRideOptions options_;
   double dt_;

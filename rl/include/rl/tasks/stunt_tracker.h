@@ -95,6 +95,8 @@ class StuntTracker {
   double distance_budget() const;
   /// theta of the active sequence target, or 0 [rad].
   double sequence_theta() const { return in_sequence() ? theta_prev_ : 0.0; }
+  /// A sequence-based key orientation is being tracked (its position key was met).
+  bool in_sequence() const;
   const StuntMetrics& metrics() const { return metrics_; }
   const StuntSpec& spec() const { return *spec_; }
 
@@ -103,7 +105,6 @@ class StuntTracker {
   void LoadState(BinaryReader& in);
 
  private:
-  bool in_sequence() const;
   void EnterSequenceTarget(const Quat& q);
   void ResolveWaypoint(int waypoint, const Quat& q, StuntStep& out);
   void UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, double dt);
