@@ -17,6 +17,7 @@ task:
       min: 0                             # [m/s] forward speed at reset, lower end
       max: 1.5                           # [m/s] forward speed at reset, upper end
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
+    settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
   commands:
     speed:
       min: -1                            # [m/s] forward speed command, lower end

@@ -338,6 +338,63 @@ TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
   EXPECT_NEAR(env->last_terms()[kSpeedLimitTerm], -10.0 * (u - 0.5) * (u - 0.5) * kDt, 1e-12);
 }
 
+// A straight stunt ridden to its end with episode.settle_s = 1: the success and its reward
+// come a second after the last waypoint, or a fall in that second fails it.
+TEST(LineRideEnvTest, SettleSDefersTheSuccessAndAFallMeanwhileFailsIt) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  o.record_events = true;
+  TaskConfig c;
+  c.episode.settle_s = 1.0;
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  auto ride_to_the_end = [&](LineRideEnv& env) {
+    env.Reset(3);
+    env.SetCommand({1.0, 0.0, {0.5, 0.5}});
+    for (int i = 0; i < 50; ++i) (void)env.Step(drive);
+    EXPECT_TRUE(env.TriggerStunt());
+    int steps = 0;
+    while (env.mode() == Mode::kStunt && steps < 500) {
+      EXPECT_FALSE(env.Step(drive).done());
+      ++steps;
+    }
+    EXPECT_EQ(env.mode(), Mode::kDriving);
+    EXPECT_EQ(env.events().back().type, StuntEvent::Type::kWaypointReached);  // no result yet
+    EXPECT_EQ(env.episode().stunts_succeeded, 0);
+    EXPECT_EQ(env.last_terms()[kStuntSuccessTerm], 0.0);
+    return env.time();
+  };
+  auto env = MakeEnv(o, c);
+  const double finished = ride_to_the_end(*env);
+  // 50 policy steps (1 s) later it counts
+  for (int i = 0; i < 49; ++i) {
+    (void)env->Step(drive);
+    EXPECT_EQ(env->episode().stunts_succeeded, 0) << i;
+  }
+  (void)env->Step(drive);
+  EXPECT_NEAR(env->time() - finished, 1.0, 1e-9);
+  EXPECT_EQ(env->episode().stunts_succeeded, 1);
+  EXPECT_EQ(env->last_terms()[kStuntSuccessTerm], c.rewards.stunt_success);
+  ASSERT_EQ(env->events().back().type, StuntEvent::Type::kSucceeded);
+  EXPECT_EQ(env->events().back().metrics.waypoints_reached, 3);  // the metrics at the end
+  EXPECT_EQ(env->events().back().attempt, 0);
+
+  // the same ride, then full lock and the boing thrown: a fall inside the second
+  auto fall = MakeEnv(o, c);
+  ride_to_the_end(*fall);
+  const std::vector<float> throw_over = {-3.0f, 3.0f, 3.0f, 3.0f};
+  bool terminated = false;
+  for (int i = 0; i < 50 && !terminated; ++i) terminated = fall->Step(throw_over).terminated;
+  ASSERT_TRUE(terminated) << "the robot did not fall within settle_s";
+  EXPECT_EQ(fall->episode().falls, 1);
+  EXPECT_EQ(fall->episode().stunts_succeeded, 0);
+  ASSERT_EQ(fall->events().back().type, StuntEvent::Type::kFailed);
+  EXPECT_EQ(fall->events().back().failure, StuntFailure::kFellAfterFinish);
+  EXPECT_EQ(fall->events().back().waypoint, 2);  // the last waypoint (0-based)
+  EXPECT_EQ(StuntFailureName(StuntFailure::kFellAfterFinish), "fell_after_finish");
+}
+
 TEST(LineRideEnvTest, ObservationLayout) {
   LineRideOptions o;
   o.randomize = false;

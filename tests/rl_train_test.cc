@@ -471,7 +471,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 8"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 9"),
               std::string::npos)
         << e.what();
   }

@@ -39,6 +39,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
            "forward speed at reset");
   f.push_back({e + "fall_roll", &c.episode.fall_roll, 0.1, 3.2, "rad",
                "|roll| beyond this in driving mode is a fall"});
+  f.push_back({e + "settle_s", &c.episode.settle_s, 0.0, 60.0, "s",
+               "a finished stunt counts once the robot has not fallen this long after it (ours)"});
 
   const std::string k = prefix + "commands.";
   AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");

@@ -29,6 +29,9 @@ struct EpisodeConfig {
   double stunt_timeout_s = 8.0;     ///< a stunt not finished by then fails [s]
   Range initial_speed{0.0, 1.5};    ///< forward speed at reset [m/s]
   double fall_roll = 1.2;           ///< |roll| beyond this in driving mode is a fall [rad]
+  /// A finished stunt counts (and earns rewards.stunt_success) only once the robot has not
+  /// fallen for this long after the last waypoint; 0 = at the last waypoint (ours) [s].
+  double settle_s = 0.0;
 };
 
 /// Driving commands: value ranges and resampling intervals (paper table).

@@ -125,6 +125,7 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   tracker_.Abort();
   attempts_ = 0;
   result_recorded_ = false;
+  settling_ = false;
   style_valid_ = false;
   if (options_.auto_commands) SampleCommands(true);
   next_switch_ = Sample(rng_, config_.episode.switch_s);
@@ -173,6 +174,7 @@ void LineRideEnv::ApplyLevel(double level) {
 }
 
 void LineRideEnv::StartStunt() {
+  if (settling_) ResolveSettling(false);  // triggered again before settle_s: it did not fall
   if (pending_level_ != level_) ApplyLevel(pending_level_);
   const BaseState b = robot_->base();
   trigger_position_ = b.position;
@@ -201,6 +203,13 @@ void LineRideEnv::EndStunt(bool success, StuntFailure failure, int waypoint, int
 
 void LineRideEnv::RecordStuntEnd(bool success, StuntFailure failure, int waypoint, int key,
                                  double theta) {
+  RecordResult(success, failure, waypoint, key, theta, tracker_.metrics());
+  tracker_.Abort();
+  result_recorded_ = true;
+}
+
+void LineRideEnv::RecordResult(bool success, StuntFailure failure, int waypoint, int key,
+                               double theta, const StuntMetrics& metrics) {
   if (success) ++stats_.stunts_succeeded;
   if (options_.record_events) {
     StuntEvent e;
@@ -211,12 +220,31 @@ void LineRideEnv::RecordStuntEnd(bool success, StuntFailure failure, int waypoin
     e.key = key;
     e.theta = theta;
     e.failure = failure;
-    e.metrics = tracker_.metrics();
+    e.metrics = metrics;
     events_.push_back(e);
   }
-  tracker_.Abort();
   ++attempts_;
-  result_recorded_ = true;
+}
+
+void LineRideEnv::FinishStunt() {
+  if (config_.episode.settle_s <= 0.0) {
+    terms_[kStuntSuccessTerm] = config_.rewards.stunt_success;
+    EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
+    return;
+  }
+  settling_ = true;
+  settle_until_ = time_ + config_.episode.settle_s;
+  settle_metrics_ = tracker_.metrics();
+  tracker_.Abort();
+  ReturnToDriving();
+}
+
+void LineRideEnv::ResolveSettling(bool fell) {
+  settling_ = false;
+  if (!fell) terms_[kStuntSuccessTerm] = config_.rewards.stunt_success;
+  RecordResult(!fell, fell ? StuntFailure::kFellAfterFinish : StuntFailure::kNone,
+               fell ? static_cast<int>(active_stunt_->waypoints.size()) - 1 : -1, -1, 0.0,
+               settle_metrics_);
 }
 
 void LineRideEnv::ReturnToDriving() {
@@ -276,8 +304,7 @@ void LineRideEnv::StepBaselineStunt(const BaseState& b, EnvStep& out) {
     if (s.failure != StuntFailure::kNone) {
       RecordStuntEnd(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
     } else if (s.finished) {
-      terms_[kStuntSuccessTerm] = w.stunt_success;
-      EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
+      FinishStunt();
       return;
     }
   }
@@ -398,7 +425,10 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       stats_.yaw_rate_error_sum += std::abs(dw);
       if (robot_->BodyOnGround() || std::abs(RollOf(b.orientation)) > config_.episode.fall_roll) {
         ++stats_.falls;
+        if (settling_) ResolveSettling(true);
         out.terminated = true;
+      } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
+        ResolveSettling(false);
       } else if (options_.auto_trigger && time_ >= next_switch_) {
         StartStunt();
       }
@@ -415,8 +445,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
         EndStunt(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
         out.terminated = true;
       } else if (s.finished) {
-        terms_[kStuntSuccessTerm] = w.stunt_success;
-        EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
+        FinishStunt();
       } else if (robot_->BodyOnGround()) {
         ++stats_.falls;
         EndStunt(false, StuntFailure::kFall, tracker_.goal(), -1, 0.0);
@@ -530,6 +559,9 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   out.PutArray(trigger_position_.data(), 3);
   out.Put(attempts_);
   out.Put(result_recorded_);
+  out.Put(settling_);
+  out.Put(settle_until_);
+  out.Put(settle_metrics_);
   out.Put(style_valid_);
   out.Put(style_);
   out.Put(last_action_);
@@ -568,6 +600,9 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   in.GetArray(trigger_position_.data(), 3);
   attempts_ = in.Get<int>();
   result_recorded_ = in.Get<bool>();
+  settling_ = in.Get<bool>();
+  settle_until_ = in.Get<double>();
+  settle_metrics_ = in.Get<StuntMetrics>();
   style_valid_ = in.Get<bool>();
   style_ = in.Get<std::array<float, StyleState::kTransition>>();
   last_action_ = in.Get<std::array<float, 4>>();

@@ -35,6 +35,7 @@ std::string_view StuntFailureName(StuntFailure f) {
     case StuntFailure::kEpisodeEnd: return "episode_end";
     case StuntFailure::kBlowUp: return "blow_up";
     case StuntFailure::kOffReference: return "off_reference";
+    case StuntFailure::kFellAfterFinish: return "fell_after_finish";
   }
   return "unknown";
 }

@@ -204,6 +204,11 @@ class LineRideEnv final : public Env {
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
   // the result of the attempt (stats, event) without leaving stunt mode, and the way back
   void RecordStuntEnd(bool success, StuntFailure failure, int waypoint, int key, double theta);
+  void RecordResult(bool success, StuntFailure failure, int waypoint, int key, double theta,
+                    const StuntMetrics& metrics);
+  // the last waypoint was reached: a success now, or once episode.settle_s passed without a fall
+  void FinishStunt();
+  void ResolveSettling(bool fell);
   void ReturnToDriving();
   void RecordProgress(const StuntStep& s);
   /// One policy step of the active attempt's tracker: the rear wheel's slip, then the pose.
@@ -241,6 +246,9 @@ class LineRideEnv final : public Env {
   int attempts_ = 0;
   bool result_recorded_ = false;  // baseline: the attempt's result is in, the reference still runs
   bool style_valid_ = false;      // baseline: style_ holds the last step's transition
+  bool settling_ = false;         // a finished stunt waits for episode.settle_s
+  double settle_until_ = 0.0;     // [s]
+  StuntMetrics settle_metrics_;   // its metrics at the last waypoint
   std::array<float, StyleState::kTransition> style_{};
   std::array<double, 4> default_targets_{};
   std::array<float, 4> last_action_{};

@@ -25,6 +25,7 @@ enum class StuntFailure {
   kEpisodeEnd,          ///< the episode ended during the stunt
   kBlowUp,              ///< the simulation blew up
   kOffReference,        ///< the baseline: farther than the margin from its time-indexed target
+  kFellAfterFinish,     ///< fell within episode.settle_s of the last waypoint (ours)
 };
 std::string_view StuntFailureName(StuntFailure f);
 
