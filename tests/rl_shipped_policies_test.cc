@@ -3,6 +3,7 @@
 // or the network code that breaks a shipped policy fails here.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -57,6 +58,13 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     if (stunt.name == "DriftTurn") {
       EXPECT_NEAR(r.mean_final_yaw_deg, 90.0, 20.0);
       EXPECT_GT(r.mean_rear_slip_max, 0.3);  // [m/s]; 1 mm, 0.04 m/s on a grippy floor
+    }
+    // a flip turns over once; a three-point turn ends facing back
+    if (stunt.name == "Backflip") {
+      EXPECT_NEAR(r.mean_pitch_rotation_deg, 360.0, 45.0);
+    }
+    if (stunt.name == "ThreePointTurn") {
+      EXPECT_NEAR(std::abs(r.mean_final_yaw_deg), 180.0, 30.0);
     }
     // and it drives: at least one of 3 rides the whole 50 s driving test (a broken policy
     // falls in all; the shipped ones fell in none of 10)
