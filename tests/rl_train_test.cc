@@ -136,6 +136,8 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/largehop_finetune.yaml", "policies/largehop"},
       {"configs/train.yaml", "policies/minihop"},
       {"configs/train.yaml", "policies/largehop/stage1"},
+      {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
+      {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
