@@ -83,6 +83,7 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   EXPECT_TRUE(j.contains("success_rate"));
   EXPECT_EQ(j["score_histogram"].size(), 4u);
   EXPECT_EQ(j["stunt"], "MiniHop");
+  EXPECT_EQ(j["level"], 1.0);
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()).code, 2);
   std::ofstream(dir / "bad.bin") << "not a policy";
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()).code, 2);
@@ -96,6 +97,8 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   const umv_test::UmvRun level = RunUmv(eval + " --level 0.5");
   EXPECT_EQ(level.code, 0);
   EXPECT_NE(level.out.find("MiniHop at curriculum level 0.50"), std::string::npos) << level.out;
+  ASSERT_EQ(RunUmv(eval + " --level 0.5 --json " + (dir / "level.json").string()).code, 0);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "level.json"))["level"], 0.5);
   const umv_test::UmvRun zero = RunUmv(eval + " --level 0");
   EXPECT_EQ(zero.code, 2);
   EXPECT_NE(zero.err.find("--level"), std::string::npos) << zero.err;

@@ -328,6 +328,7 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
 
   // aggregate in episode order
   EvalResult r;
+  r.level = config.level;
   r.episodes = config.episodes;
   int driving_steps = 0;
   double speed_error = 0.0, yaw_error = 0.0;
@@ -418,6 +419,7 @@ std::string EvalResult::ToJson(const std::string& policy, const std::string& stu
   nlohmann::json j;
   j["policy"] = policy;
   j["stunt"] = stunt;
+  j["level"] = level;
   j["episodes"] = episodes;
   j["attempts"] = attempts;
   j["successes"] = successes;

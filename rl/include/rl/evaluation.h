@@ -39,6 +39,7 @@ struct StuntTrajectory {
 
 /// Means are over the attempts they apply to; counts are totals.
 struct EvalResult {
+  double level = 1.0;            ///< the curriculum level it ran at (EvalConfig::level)
   int episodes = 0;
   int attempts = 0;              ///< stunts triggered
   int successes = 0;
