@@ -255,6 +255,16 @@ std::shared_ptr<const StuntSpec> ShortStunt() {
   return std::make_shared<const StuntSpec>(StraightStunt(3, 0.3));
 }
 
+// Deployment options: the test triggers and commands, no randomization.
+LineRideOptions Deployment(bool record_events) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  o.auto_commands = false;
+  o.randomize = false;
+  o.record_events = record_events;
+  return o;
+}
+
 std::unique_ptr<LineRideEnv> MakeEnv(const LineRideOptions& options,
                                      const TaskConfig& config = {}) {
   return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}), ShortStunt(),
@@ -315,10 +325,7 @@ TEST(LineRideEnvTest, ForkTargetLimitTermPenalizesAForkTargetPastItsStop) {
 }
 
 TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
+  const LineRideOptions o = Deployment(false);
   TaskConfig c;
   c.rewards.speed_limit = -10.0;
   c.rewards.speed_limit_threshold = 2.0;
@@ -341,11 +348,7 @@ TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
 // A straight stunt ridden to its end with episode.settle_s = 1: the success and its reward
 // come a second after the last waypoint, or a fall in that second fails it.
 TEST(LineRideEnvTest, SettleSDefersTheSuccessAndAFallMeanwhileFailsIt) {
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
-  o.record_events = true;
+  const LineRideOptions o = Deployment(true);
   TaskConfig c;
   c.episode.settle_s = 1.0;
   const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
@@ -579,10 +582,7 @@ TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
 // The nose's height (the forward axis' z) each step after a trigger on WithSequence(), the
 // assist curriculum at `level`; `entered` is the first step with the sequence tracked.
 std::vector<double> NoseAfterTrigger(double assist, double level, int& entered) {
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
+  const LineRideOptions o = Deployment(false);
   TaskConfig c;
   c.curriculum.height_start = 0.6;
   c.curriculum.assist_torque_start = assist;
@@ -637,11 +637,7 @@ TEST(LineRideEnvTest, AssistTorquePitchesNoseUpDuringTheSequenceAndFadesWithTheL
 }
 
 TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
-  o.record_events = true;
+  const LineRideOptions o = Deployment(true);
   auto env = MakeEnv(o);
   env->Reset(3);
   env->SetCommand({1.0, 0.0, {0.5, 0.5}});
@@ -677,11 +673,7 @@ TaskConfig BaselineTask(double interval_s) {
 TEST(BaselineEnvTest, TracksTheTimeIndexedTargetAndEndsOffIt) {
   // waypoints 1 m apart, one every 0.5 s: the target moves at 2 m/s; a robot that stays
   // put is 0.3 m behind after 0.15 s
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
-  o.record_events = true;
+  const LineRideOptions o = Deployment(true);
   const TaskConfig c = BaselineTask(0.5);
   auto env = MakeEnv(o, c);
   env->Reset(5);
@@ -736,11 +728,7 @@ TEST(BaselineEnvTest, AFailedAttemptFollowsTheReferenceToItsEndPlusTheHold) {
   k.q = Pitch(90);
   k.threshold = 10 * kDeg;
   spec.key_orientations.push_back(k);
-  LineRideOptions o;
-  o.auto_trigger = false;
-  o.auto_commands = false;
-  o.randomize = false;
-  o.record_events = true;
+  const LineRideOptions o = Deployment(true);
   TaskConfig c = BaselineTask(0.2);
   c.wasabi.hold_s = 0.31;
   LineRideEnv env(std::make_unique<UmvRobot>(umv::UmvParams{}),
