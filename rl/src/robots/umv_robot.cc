@@ -1,7 +1,6 @@
 #include "rl/robots/umv_robot.h"
 
 #include <algorithm>
-#include <stdexcept>
 
 namespace rl {
 
@@ -51,10 +50,7 @@ void UmvRobot::Kick(const Eigen::Vector3d& delta) {
   }
 }
 
-void UmvRobot::SetBaseTorque(const Eigen::Vector3d& torque) {
-  if (!torque.allFinite()) throw std::invalid_argument("UmvRobot::SetBaseTorque: non-finite torque");
-  base_torque_ = torque;
-}
+void UmvRobot::SetBaseTorque(const Eigen::Vector3d& torque) { base_torque_ = torque; }
 
 BaseState UmvRobot::base() const {
   const auto& w = sim_.world();

@@ -227,16 +227,12 @@ void LineRideEnv::RecordResult(bool success, StuntFailure failure, int waypoint,
 }
 
 void LineRideEnv::FinishStunt() {
-  if (config_.episode.settle_s <= 0.0) {
-    terms_[kStuntSuccessTerm] = config_.rewards.stunt_success;
-    EndStunt(true, StuntFailure::kNone, -1, -1, 0.0);
-    return;
-  }
   settling_ = true;
   settle_until_ = time_ + config_.episode.settle_s;
   settle_metrics_ = tracker_.metrics();
   tracker_.Abort();
   ReturnToDriving();
+  if (config_.episode.settle_s <= 0.0) ResolveSettling(false);  // counts at the last waypoint
 }
 
 void LineRideEnv::ResolveSettling(bool fell) {
