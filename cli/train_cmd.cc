@@ -134,6 +134,8 @@ void RunTrain(const TrainOptions& o) {
                  100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
                  (it.curriculum_level < 1.0 ? fmt::format(" | level {:.2f}", it.curriculum_level)
                                              : std::string()) +
+                     (it.curriculum_eval ? fmt::format(" | eval {:.0f}%", 100.0 * *it.curriculum_eval)
+                                         : std::string()) +
                      (runner.critic() ? fmt::format(" | style {:+.3f} D {:+.2f}/{:+.2f}",
                                                     it.style_reward, it.critic.d_reference,
                                                     it.critic.d_policy)

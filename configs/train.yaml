@@ -101,6 +101,8 @@ task:
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window
+    eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
+    eval_every: 50                       # [-] iterations between those evaluations
 
 ppo:
   actor_hidden: [64, 64]               # [-] actor hidden layer sizes (ELU)

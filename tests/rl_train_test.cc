@@ -8,6 +8,7 @@
 #include <limits>
 #include <sys/wait.h>
 
+#include "rl/evaluation.h"
 #include "rl/runner.h"
 #include "rl/tasks/lineride.h"
 #include "umv_cli.h"
@@ -307,6 +308,60 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
       EXPECT_DOUBLE_EQ(it.curriculum_level, 0.4);
     }
   });
+}
+
+// curriculum.eval_episodes: the runner promotes on an evaluation of the mean action every
+// eval_every iterations, and that evaluation is exactly umv eval's (Evaluate) on the policy
+// of that iteration, at the level it stood at, on the run's own evaluation seeds.
+TEST(TrainTest, CurriculumPromotesOnAnEvaluationOfTheMeanAction) {
+  // the Backflip's fourth stage flips about half its stunts at level 0.975 (not 0 nor 1)
+  const std::string source = "policies/unfinished/backflip";
+  TrainConfig c = LoadTrainConfig(source + "/config.yaml");
+  c.runner.num_envs = 8;
+  c.runner.iterations = 4;
+  c.runner.threads = 2;
+  c.runner.checkpoint_every = 1000;
+  c.ppo.steps_per_env = 12;
+  c.task.curriculum.height_start = 0.975;
+  c.task.curriculum.height_step = 0.0125;
+  c.task.curriculum.promote_at = 0.2;
+  c.task.curriculum.window = 1;  // would promote after every stunt; the evaluation decides
+  c.task.curriculum.eval_episodes = 4;
+  c.task.curriculum.eval_every = 2;
+  OnPolicyRunner r(c, "stunts/backflip.yaml", umv::UmvParams{}, FreshDir("curriculum_eval").string());
+  r.InitFrom(source + "/checkpoint.bin");
+  const StuntSpec stunt = LoadStunt("stunts/backflip.yaml");
+  double level = 0.975;
+  int evaluations = 0;
+  r.Learn(nullptr, [&](const IterationLog& it) {
+    ASSERT_EQ(it.curriculum_eval.has_value(), it.iteration % 2 == 0) << it.iteration;
+    if (!it.curriculum_eval) {
+      EXPECT_DOUBLE_EQ(it.curriculum_level, level) << it.iteration;
+      return;
+    }
+    ++evaluations;
+    EvalConfig e;
+    e.episodes = 4;
+    e.seed = DeriveSeed(static_cast<std::uint64_t>(c.runner.seed), 0xEC,
+                        static_cast<std::uint64_t>(it.iteration));
+    e.threads = 1;  // the result does not depend on the thread count
+    e.level = level;
+    const EvalResult expected = Evaluate(r.ExportPolicy(), stunt, c.task, umv::UmvParams{}, e);
+    EXPECT_EQ(*it.curriculum_eval, expected.success_rate) << it.iteration;
+    EXPECT_GT(expected.attempts, 0);
+    if (*it.curriculum_eval >= 0.2) level = std::min(1.0, level + 0.0125);
+    EXPECT_DOUBLE_EQ(it.curriculum_level, level) << it.iteration;
+  });
+  EXPECT_EQ(evaluations, 2);
+  EXPECT_GT(level, 0.975);  // the test must see a promotion
+
+  // the JSON log carries the evaluations' rates, and only on their iterations
+  std::ifstream log(fs::path(r.dir()) / "log.jsonl");
+  int lines = 0, rated = 0;
+  for (std::string line; std::getline(log, line); ++lines)
+    rated += line.find("\"curriculum_eval_success\"") != std::string::npos;
+  EXPECT_EQ(lines, 4);
+  EXPECT_EQ(rated, 2);
 }
 
 TEST(TrainTest, BadCheckpointsAreNamed) {

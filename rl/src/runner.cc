@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "rl/binary_io.h"
+#include "rl/evaluation.h"
 #include "rl/robots/umv_robot.h"
 #include "rl/tasks/lineride.h"
 
@@ -194,7 +195,8 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
     : config_(config),
       stunt_file_(stunt_file),
       dir_(dir),
-      stunt_(std::make_shared<const StuntSpec>(LoadStunt(stunt_file))) {
+      stunt_(std::make_shared<const StuntSpec>(LoadStunt(stunt_file))),
+      params_(params) {
   const auto& r = config_.runner;
   LineRideOptions options;
   options.auto_trigger = !r.driving_only;
@@ -233,20 +235,42 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
 }
 
 // promotes the curriculum level after a window of stunts that succeeded often enough; each window
-// starts afresh, so the rate is that of the current level
-void OnPolicyRunner::UpdateCurriculum(const IterationLog& log) {
+// starts afresh, so the rate is that of the current level. With curriculum.eval_episodes the
+// rate is instead that of an evaluation (umv eval's protocol, the mean action, no exploration
+// noise) every eval_every iterations, on seeds of its own.
+void OnPolicyRunner::UpdateCurriculum(IterationLog& log) {
   const CurriculumConfig& c = config_.task.curriculum;
   if (level_ >= 1.0) return;
+  if (c.eval_episodes > 0) {
+    if (iteration_ % c.eval_every != 0) return;
+    EvalConfig e;
+    e.episodes = c.eval_episodes;
+    e.seed = DeriveSeed(static_cast<std::uint64_t>(config_.runner.seed), 0xEC,
+                        static_cast<std::uint64_t>(iteration_));
+    e.threads = config_.runner.threads;
+    e.level = level_;
+    // data-parallel: the episodes are spread over the ranks and rank 0 alone has the result
+    double rate[1] = {Evaluate(ExportPolicy(), *stunt_, config_.task, params_, e).success_rate};
+    if (comm_.distributed()) {
+      if (comm_.rank() != 0) rate[0] = 0.0;
+      comm_.Sum(rate);
+    }
+    log.curriculum_eval = rate[0];
+    if (rate[0] >= c.promote_at) Promote();
+    return;
+  }
   window_triggered_ += log.stunts_triggered;
   window_succeeded_ += log.stunts_succeeded;
   if (window_triggered_ < c.window) return;
-  if (window_succeeded_ >= c.promote_at * window_triggered_) {
-    level_ = level_ + c.height_step;
-    if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
-    envs_->SetDifficulty(level_);
-    if (critic_) BuildReference();
-  }
+  if (window_succeeded_ >= c.promote_at * window_triggered_) Promote();
   window_triggered_ = window_succeeded_ = 0;
+}
+
+void OnPolicyRunner::Promote() {
+  level_ = level_ + config_.task.curriculum.height_step;
+  if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
+  envs_->SetDifficulty(level_);
+  if (critic_) BuildReference();
 }
 
 IterationLog OnPolicyRunner::RunIteration() {
@@ -348,6 +372,7 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["stunt_success_rate"] = it.stunt_success_rate;
     j["falls"] = it.falls;
     j["curriculum_level"] = it.curriculum_level;
+    if (it.curriculum_eval) j["curriculum_eval_success"] = *it.curriculum_eval;
     for (std::size_t k = 0; k < names.size(); ++k) j["reward/" + names[k]] = it.mean_terms[k];
     j["ppo/surrogate"] = it.ppo.surrogate;
     j["ppo/value_loss"] = it.ppo.value_loss;

@@ -117,6 +117,11 @@ struct CurriculumConfig {
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]
+  /// 0: promote on the training window's success, measured under the exploration noise.
+  /// N > 0 (ours): every eval_every iterations run N episodes of umv eval's protocol (the mean
+  /// action, 3 stunts each, at the current level) and promote on their success instead.
+  int eval_episodes = 0;
+  int eval_every = 50;        ///< iterations between those evaluations [-]
 };
 
 /// The WASABI-style baseline's side of the task (rl/wasabi.h; DESIGN.md "WASABI-style

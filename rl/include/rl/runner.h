@@ -9,6 +9,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "rl/config.h"
@@ -71,6 +72,9 @@ struct IterationLog {
   int stunts_triggered = 0, stunts_succeeded = 0, falls = 0;
   double stunt_success_rate = 0.0;  ///< succeeded / triggered over the ended episodes
   double curriculum_level = 1.0;    ///< curriculum level after this iteration (1 = the stunt file)
+  /// success rate of the curriculum's evaluation run in this iteration, if one ran
+  /// (curriculum.eval_episodes), at the level before it
+  std::optional<double> curriculum_eval;
   std::vector<double> mean_terms;   ///< per reward term, per ended episode
   PpoStats ppo;
   // the baseline's critic (zero for LineRides)
@@ -133,7 +137,9 @@ class OnPolicyRunner {
   // curriculum: the level and the stunts counted in the current window
   double level_ = 1.0;
   int window_triggered_ = 0, window_succeeded_ = 0;
-  void UpdateCurriculum(const IterationLog& log);
+  umv::UmvParams params_;  // of the environments, for the curriculum's evaluations
+  void UpdateCurriculum(IterationLog& log);
+  void Promote();
   void ReadCheckpoint(const std::string& path, bool networks_only);
   // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference
   // transitions of the current level and the policy transitions of this iteration
