@@ -63,7 +63,7 @@ void RunEval(const EvalOptions& o) {
   if (rl::Communicator::World().rank() != 0) return;  // under mpirun: rank 0 has the result
 
   fmt::print("{} on {}{}: {} episodes, {} stunts triggered\n", o.policy, stunt.name,
-             config.level < 1.0 ? fmt::format(" at curriculum level {:.2f}", config.level) : "",
+             config.level < 1.0 ? fmt::format(" at curriculum level {:.4g}", config.level) : "",
              r.episodes, r.attempts);
   fmt::print("  success rate {:.1f}% ({} of {}), mean score {:.2f} of {}; scores 0/1/2/3: "
              "{}/{}/{}/{}\n",

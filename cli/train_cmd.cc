@@ -132,7 +132,7 @@ void RunTrain(const TrainOptions& o) {
                  tty ? "\r" : "", it.iteration, r.iterations, it.steps_per_s / 1e3,
                  Duration(remaining), it.mean_return, it.mean_length,
                  100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
-                 (it.curriculum_level < 1.0 ? fmt::format(" | level {:.2f}", it.curriculum_level)
+                 (it.curriculum_level < 1.0 ? fmt::format(" | level {:.4g}", it.curriculum_level)
                                              : std::string()) +
                      (it.curriculum_eval ? fmt::format(" | eval {:.0f}%", 100.0 * *it.curriculum_eval)
                                          : std::string()) +

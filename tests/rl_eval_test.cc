@@ -96,7 +96,7 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   // --level: the stunt at a curriculum level, in (0, 1]
   const umv_test::UmvRun level = RunUmv(eval + " --level 0.5");
   EXPECT_EQ(level.code, 0);
-  EXPECT_NE(level.out.find("MiniHop at curriculum level 0.50"), std::string::npos) << level.out;
+  EXPECT_NE(level.out.find("MiniHop at curriculum level 0.5:"), std::string::npos) << level.out;
   ASSERT_EQ(RunUmv(eval + " --level 0.5 --json " + (dir / "level.json").string()).code, 0);
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "level.json"))["level"], 0.5);
   const umv_test::UmvRun zero = RunUmv(eval + " --level 0");
