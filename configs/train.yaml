@@ -42,7 +42,8 @@ task:
     key_orientation: 5                   # [-] position-based key orientation: exp(-theta) on reaching its waypoint
     sequence_orientation: 1              # [1/rad] sequence-based key orientation: -(change of theta)
     stunt_success: 10                    # [-] once per finished stunt (not in the paper; see README)
-    speed_tracking: 3                    # [1/s] exp(-|v - v_cmd|^2)
+    speed_tracking: 3                    # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
+    speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
     yaw_rate_tracking: 3                 # [1/s] exp(-|w - w_cmd|^2)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2

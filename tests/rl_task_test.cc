@@ -345,6 +345,25 @@ TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
   EXPECT_NEAR(env->last_terms()[kSpeedLimitTerm], -10.0 * (u - 0.5) * (u - 0.5) * kDt, 1e-12);
 }
 
+// rewards.speed_tracking_sigma narrows the speed kernel: exp(-(dv / sigma)^2), the paper's
+// exp(-dv^2) at the default 1 m/s
+TEST(LineRideEnvTest, SpeedTrackingSigmaNarrowsTheSpeedKernel) {
+  const LineRideOptions o = Deployment(false);
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (const double sigma : {1.0, 0.4}) {
+    TaskConfig c;
+    c.rewards.speed_tracking_sigma = sigma;
+    auto env = MakeEnv(o, c);
+    env->Reset(3);
+    env->SetCommand({-0.8, 0.0, {0.5, 0.5}});  // told to back up, driven forward
+    for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+    const double dv = env->last_tracking().speed_error;
+    ASSERT_GT(dv, 0.8);  // it rolls forward
+    EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm],
+                3.0 * std::exp(-dv * dv / (sigma * sigma)) * kDt, 1e-12) << sigma;
+  }
+}
+
 // A straight stunt ridden to its end with episode.settle_s = 1: the success and its reward
 // come a second after the last waypoint, or a fall in that second fails it.
 TEST(LineRideEnvTest, SettleSDefersTheSuccessAndAFallMeanwhileFailsIt) {

@@ -60,7 +60,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "key_orientation", &w.key_orientation, 0.0, 1e6, "-", "position-based key orientation: exp(-theta) on reaching its waypoint"});
   f.push_back({r + "sequence_orientation", &w.sequence_orientation, 0.0, 1e6, "1/rad", "sequence-based key orientation: -(change of theta)"});
   f.push_back({r + "stunt_success", &w.stunt_success, -1e6, 1e6, "-", "once per finished stunt"});
-  f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2)"});
+  f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2 / sigma^2)"});
+  f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
   f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2)"});
   f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2)"});
   f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});

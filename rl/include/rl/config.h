@@ -51,7 +51,8 @@ struct RewardConfig {
   double key_orientation = 5.0;       ///< times exp(-theta), once on reaching the waypoint
   double sequence_orientation = 1.0;  ///< times -(theta_t - theta_{t-1}) [1/rad]
   double stunt_success = 10.0;         ///< once per finished stunt (not in the paper)
-  double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2), per second
+  double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2 / sigma^2), per second
+  double speed_tracking_sigma = 1.0;  ///< [m/s] that sigma (the paper's kernel: 1; ours)
   double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2), per second
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
   double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second

@@ -412,7 +412,8 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double dw = yaw_rate - command_.yaw_rate;
       const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
       tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
-      terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-dv * dv) * dt_;
+      const double sv = dv / w.speed_tracking_sigma;
+      terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-dw * dw) * dt_;
       terms_[kPostureTrackingTerm] =
           w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1)) * dt_;
