@@ -73,6 +73,9 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
         EvaluateDriving(policy, stunt, task, umv::UmvParams{}, c, DefaultDrivingSequence());
     EXPECT_LE(d.falls, 2) << d.ToJson(path.string());
     EXPECT_LT(d.mean_speed_error, 1.0);  // a regression guard: the shipped ones track 0.65-0.9
+    // the mean measured speed of a leg is off its command by at most the mean |error|
+    for (const DrivingLegResult& l : d.legs)
+      EXPECT_LE(std::abs(l.mean_speed - l.leg.speed), l.speed_error + 1e-12) << l.leg.name;
   }
 }
 

@@ -89,7 +89,8 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
 // the sums of one episode of the driving test, per leg
 struct DrivingOutcome {
   bool fell = false;
-  std::vector<std::array<double, 4>> legs;  // speed, yaw-rate, posture error sums; steps
+  // sums of |speed error|, |yaw-rate error|, |posture error|, steps, signed speed error
+  std::vector<std::array<double, 5>> legs;
 };
 
 DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
@@ -105,7 +106,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   env.Reset(seed);
   EnvActor actor;
   DrivingOutcome out;
-  out.legs.assign(sequence.size(), {0.0, 0.0, 0.0, 0.0});
+  out.legs.assign(sequence.size(), {0.0, 0.0, 0.0, 0.0, 0.0});
   const double dt = env.robot().policy_dt();
   for (std::size_t l = 0; l < sequence.size() && !out.fell; ++l) {
     const DrivingLeg& leg = sequence[l];
@@ -123,6 +124,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
       sums[1] += std::abs(t.yaw_rate_error);
       sums[2] += 0.5 * (std::abs(t.posture_error[0]) + std::abs(t.posture_error[1]));
       sums[3] += 1.0;
+      sums[4] += t.speed_error;
     }
   }
   return out;
@@ -258,24 +260,25 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
       [](BinaryReader& r) {
         DrivingOutcome o;
         o.fell = r.Get<bool>();
-        o.legs = r.GetVector<std::array<double, 4>>();
+        o.legs = r.GetVector<std::array<double, 5>>();
         return o;
       });
   if (Communicator::World().rank() != 0) return {};  // rank 0 gathered every episode
   DrivingEvalResult r;
   r.episodes = config.episodes;
-  std::array<double, 4> total{};
+  std::array<double, 5> total{};
   for (std::size_t l = 0; l < sequence.size(); ++l) {
-    std::array<double, 4> sums{};
+    std::array<double, 5> sums{};
     for (const DrivingOutcome& o : outcomes)
-      for (int k = 0; k < 4; ++k) sums[k] += o.legs[l][k];
-    for (int k = 0; k < 4; ++k) total[k] += sums[k];
+      for (int k = 0; k < 5; ++k) sums[k] += o.legs[l][k];
+    for (int k = 0; k < 5; ++k) total[k] += sums[k];
     DrivingLegResult leg;
     leg.leg = sequence[l];
     if (sums[3] > 0) {
       leg.speed_error = sums[0] / sums[3];
       leg.yaw_rate_error = sums[1] / sums[3];
       leg.posture_error = sums[2] / sums[3];
+      leg.mean_speed = sequence[l].speed + sums[4] / sums[3];
     }
     r.legs.push_back(leg);
     r.seconds += sequence[l].seconds;
@@ -306,6 +309,7 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
                          {"yaw_rate_cmd", l.leg.yaw_rate},
                          {"posture_cmd", l.leg.posture},
                          {"speed_error", l.speed_error},
+                         {"speed_mean", l.mean_speed},
                          {"yaw_rate_error", l.yaw_rate_error},
                          {"posture_error", l.posture_error}});
   return j.dump(2) + "\n";

@@ -108,6 +108,7 @@ struct DrivingLegResult {
   double speed_error = 0.0;     ///< [m/s]
   double yaw_rate_error = 0.0;  ///< [rad/s]
   double posture_error = 0.0;   ///< mean over both boing joints [rad]
+  double mean_speed = 0.0;      ///< measured forward speed, signed (backing up < 0) [m/s]
 };
 inline constexpr double kDrivingSettleS = 1.0;  ///< transient left out after a command change [s]
 
