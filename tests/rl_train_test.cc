@@ -139,6 +139,8 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/train.yaml", "policies/largehop/stage1"},
       {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
       {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
+      {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
+      {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
