@@ -20,14 +20,19 @@ using umv_test::RunUmv;
 
 namespace fs = std::filesystem;
 
-TrainConfig SmallConfig(int seed, int iterations) {
-  TrainConfig c;
+// `c` with a short run: 8 environments, 12 steps each per iteration, no periodic checkpoint
+TrainConfig ShortRun(TrainConfig c, int iterations) {
   c.runner.num_envs = 8;
   c.runner.iterations = iterations;
   c.runner.threads = 2;
-  c.runner.seed = seed;
   c.runner.checkpoint_every = 1000;
   c.ppo.steps_per_env = 12;
+  return c;
+}
+
+TrainConfig SmallConfig(int seed, int iterations) {
+  TrainConfig c = ShortRun(TrainConfig{}, iterations);
+  c.runner.seed = seed;
   c.ppo.actor_hidden = {32, 32};
   c.ppo.critic_hidden = {32, 32};
   // stunts early, so stunt mode is in the rollouts too
@@ -318,12 +323,7 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
 TEST(TrainTest, CurriculumPromotesOnAnEvaluationOfTheMeanAction) {
   // the Backflip's fourth stage flips about half its stunts at level 0.975 (not 0 nor 1)
   const std::string source = "policies/unfinished/backflip";
-  TrainConfig c = LoadTrainConfig(source + "/config.yaml");
-  c.runner.num_envs = 8;
-  c.runner.iterations = 4;
-  c.runner.threads = 2;
-  c.runner.checkpoint_every = 1000;
-  c.ppo.steps_per_env = 12;
+  TrainConfig c = ShortRun(LoadTrainConfig(source + "/config.yaml"), 4);
   c.task.curriculum.height_start = 0.975;
   c.task.curriculum.height_step = 0.0125;
   c.task.curriculum.promote_at = 0.2;

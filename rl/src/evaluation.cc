@@ -86,11 +86,12 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   return out;
 }
 
-// the sums of one episode of the driving test, per leg
+// the sums of one episode of the driving test, per leg: |speed error|, |yaw-rate error|,
+// |posture error|, steps, signed speed error
+using LegSums = std::array<double, 5>;
 struct DrivingOutcome {
   bool fell = false;
-  // sums of |speed error|, |yaw-rate error|, |posture error|, steps, signed speed error
-  std::vector<std::array<double, 5>> legs;
+  std::vector<LegSums> legs;
 };
 
 DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<const StuntSpec>& stunt,
@@ -106,7 +107,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   env.Reset(seed);
   EnvActor actor;
   DrivingOutcome out;
-  out.legs.assign(sequence.size(), {0.0, 0.0, 0.0, 0.0, 0.0});
+  out.legs.assign(sequence.size(), LegSums{});
   const double dt = env.robot().policy_dt();
   for (std::size_t l = 0; l < sequence.size() && !out.fell; ++l) {
     const DrivingLeg& leg = sequence[l];
@@ -260,18 +261,18 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
       [](BinaryReader& r) {
         DrivingOutcome o;
         o.fell = r.Get<bool>();
-        o.legs = r.GetVector<std::array<double, 5>>();
+        o.legs = r.GetVector<LegSums>();
         return o;
       });
   if (Communicator::World().rank() != 0) return {};  // rank 0 gathered every episode
   DrivingEvalResult r;
   r.episodes = config.episodes;
-  std::array<double, 5> total{};
+  LegSums total{};
   for (std::size_t l = 0; l < sequence.size(); ++l) {
-    std::array<double, 5> sums{};
+    LegSums sums{};
     for (const DrivingOutcome& o : outcomes)
-      for (int k = 0; k < 5; ++k) sums[k] += o.legs[l][k];
-    for (int k = 0; k < 5; ++k) total[k] += sums[k];
+      for (std::size_t k = 0; k < sums.size(); ++k) sums[k] += o.legs[l][k];
+    for (std::size_t k = 0; k < sums.size(); ++k) total[k] += sums[k];
     DrivingLegResult leg;
     leg.leg = sequence[l];
     if (sums[3] > 0) {
