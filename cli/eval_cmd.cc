@@ -26,12 +26,12 @@ void PrintDriving(const EvalOptions& o, const rl::DrivingEvalResult& r) {
              "{:.3f} m/s, yaw rate {:.3f} rad/s, boing {:.3f} rad\n",
              rl::kDrivingSettleS, r.mean_speed_error, r.mean_yaw_rate_error,
              r.mean_posture_error);
-  fmt::print("  {:<24} {:>7} {:>7} {:>7} {:>9} {:>10} {:>9}\n", "leg", "v_cmd", "v_mean",
-             "w_cmd", "v_err", "w_err", "rho_err");
+  fmt::print("  {:<24} {:>7} {:>7} {:>7} {:>9} {:>10} {:>9} {:>6}\n", "leg", "v_cmd", "v_mean",
+             "w_cmd", "v_err", "w_err", "rho_err", "falls");
   for (const rl::DrivingLegResult& l : r.legs)
-    fmt::print("  {:<24} {:>7.2f} {:>7.2f} {:>7.2f} {:>9.3f} {:>10.3f} {:>9.3f}\n", l.leg.name,
+    fmt::print("  {:<24} {:>7.2f} {:>7.2f} {:>7.2f} {:>9.3f} {:>10.3f} {:>9.3f} {:>6}\n", l.leg.name,
                l.leg.speed, l.mean_speed, l.leg.yaw_rate, l.speed_error, l.yaw_rate_error,
-               l.posture_error);
+               l.posture_error, l.falls);
 }
 
 void RunEval(const EvalOptions& o) {

@@ -10,6 +10,7 @@
 
 #include "rl/evaluation.h"
 #include "rl/ppo.h"
+#include "rl/runner.h"
 #include "rl/tasks/lineride.h"
 #include "umv_cli.h"
 
@@ -64,6 +65,46 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
   }
   // an untrained policy does not hop
   EXPECT_LT(a.success_rate, 0.5);
+}
+
+// The driving test's falls, by leg: an episode ends in the leg it fell in, so that leg
+// counts it and the legs after it have none of its steps. The K-turn's third stage
+// (policies/unfinished/threepointturn_k) falls in about half its tests, not in the first leg.
+TEST(EvaluationTest, DrivingTestCountsEachFallInTheLegItHappenedIn) {
+  const std::string path = "policies/unfinished/threepointturn_k/policy.bin";
+  const Policy policy = LoadPolicy(path);
+  const StuntSpec stunt = LoadStunt("stunts/threepointturn_k.yaml");
+  const TaskConfig task = PolicyTask(policy, path);
+  const std::vector<DrivingLeg> sequence = DefaultDrivingSequence();
+  EvalConfig c;
+  c.episodes = 1;
+  c.threads = 1;
+  int falling = 0;
+  for (std::uint64_t seed = 1000; seed < 1010; ++seed) {
+    c.seed = seed;
+    const DrivingEvalResult r = EvaluateDriving(policy, stunt, task, umv::UmvParams{}, c, sequence);
+    ASSERT_EQ(r.legs.size(), sequence.size());
+    int by_leg = 0;
+    std::size_t fell_in = sequence.size();
+    for (std::size_t l = 0; l < r.legs.size(); ++l) {
+      EXPECT_GE(r.legs[l].falls, 0);
+      if (r.legs[l].falls > 0 && fell_in == sequence.size()) fell_in = l;
+      by_leg += r.legs[l].falls;
+    }
+    EXPECT_EQ(by_leg, r.falls) << seed;
+    ASSERT_LE(r.falls, 1);
+    if (r.falls == 0) continue;
+    ++falling;
+    EXPECT_GT(fell_in, 0u) << seed;  // it rides the first leg
+    // nothing was measured after the fall: errors and mean speed stay at their zeros
+    for (std::size_t l = fell_in + 1; l < r.legs.size(); ++l) {
+      EXPECT_EQ(r.legs[l].speed_error, 0.0) << seed << " leg " << l;
+      EXPECT_EQ(r.legs[l].mean_speed, 0.0) << seed << " leg " << l;
+    }
+    EXPECT_GT(r.legs[fell_in - 1].speed_error, 0.0) << seed;
+  }
+  EXPECT_GT(falling, 0);
+  EXPECT_LT(falling, 10);
 }
 
 TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {

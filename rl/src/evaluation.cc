@@ -90,7 +90,7 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
 // |posture error|, steps, signed speed error
 using LegSums = std::array<double, 5>;
 struct DrivingOutcome {
-  bool fell = false;
+  int fell_leg = -1;  // the leg it fell in, -1 if it did not
   std::vector<LegSums> legs;
 };
 
@@ -109,13 +109,13 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   DrivingOutcome out;
   out.legs.assign(sequence.size(), LegSums{});
   const double dt = env.robot().policy_dt();
-  for (std::size_t l = 0; l < sequence.size() && !out.fell; ++l) {
+  for (std::size_t l = 0; l < sequence.size() && out.fell_leg < 0; ++l) {
     const DrivingLeg& leg = sequence[l];
     env.SetCommand(DrivingCommand{leg.speed, leg.yaw_rate, leg.posture});
     const int steps = static_cast<int>(std::lround(leg.seconds / dt));
     for (int i = 0; i < steps; ++i) {
       if (env.Step(actor.Act(policy, env)).terminated) {
-        out.fell = true;
+        out.fell_leg = static_cast<int>(l);
         break;
       }
       if ((i + 1) * dt <= kDrivingSettleS) continue;
@@ -255,12 +255,12 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
                                  DeriveSeed(config.seed, static_cast<std::uint64_t>(e)));
       },
       [](BinaryWriter& w, const DrivingOutcome& o) {
-        w.Put(o.fell);
+        w.Put(o.fell_leg);
         w.PutVector(o.legs);
       },
       [](BinaryReader& r) {
         DrivingOutcome o;
-        o.fell = r.Get<bool>();
+        o.fell_leg = r.Get<int>();
         o.legs = r.GetVector<LegSums>();
         return o;
       });
@@ -281,10 +281,11 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
       leg.posture_error = sums[2] / sums[3];
       leg.mean_speed = sequence[l].speed + sums[4] / sums[3];
     }
+    for (const DrivingOutcome& o : outcomes) leg.falls += o.fell_leg == static_cast<int>(l) ? 1 : 0;
+    r.falls += leg.falls;
     r.legs.push_back(leg);
     r.seconds += sequence[l].seconds;
   }
-  for (const DrivingOutcome& o : outcomes) r.falls += o.fell ? 1 : 0;
   if (total[3] > 0) {
     r.mean_speed_error = total[0] / total[3];
     r.mean_yaw_rate_error = total[1] / total[3];
@@ -312,7 +313,8 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
                          {"speed_error", l.speed_error},
                          {"speed_mean", l.mean_speed},
                          {"yaw_rate_error", l.yaw_rate_error},
-                         {"posture_error", l.posture_error}});
+                         {"posture_error", l.posture_error},
+                         {"falls", l.falls}});
   return j.dump(2) + "\n";
 }
 

@@ -109,12 +109,13 @@ struct DrivingLegResult {
   double yaw_rate_error = 0.0;  ///< [rad/s]
   double posture_error = 0.0;   ///< mean over both boing joints [rad]
   double mean_speed = 0.0;      ///< measured forward speed, signed (backing up < 0) [m/s]
+  int falls = 0;                ///< episodes that fell during this leg (they end there)
 };
 inline constexpr double kDrivingSettleS = 1.0;  ///< transient left out after a command change [s]
 
 struct DrivingEvalResult {
   int episodes = 0;
-  int falls = 0;                ///< episodes that ended in a fall (or a blow-up)
+  int falls = 0;                ///< episodes that ended in a fall (or a blow-up): the legs' sum
   double seconds = 0.0;         ///< length of the sequence [s]
   double mean_speed_error = 0.0, mean_yaw_rate_error = 0.0, mean_posture_error = 0.0;
   std::vector<DrivingLegResult> legs;
