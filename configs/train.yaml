@@ -44,6 +44,7 @@ task:
     stunt_success: 10                    # [-] once per finished stunt (not in the paper; see README)
     speed_tracking: 3                    # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
     speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
+    speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 3                 # [1/s] exp(-|w - w_cmd|^2)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2

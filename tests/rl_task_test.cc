@@ -364,6 +364,26 @@ TEST(LineRideEnvTest, SpeedTrackingSigmaNarrowsTheSpeedKernel) {
   }
 }
 
+// rewards.speed_error (ours): -|dv| per second times its weight in driving mode, at any
+// distance from the command; off (0) by default
+TEST(LineRideEnvTest, SpeedErrorPullsTowardTheCommandAtAnyDistance) {
+  const LineRideOptions o = Deployment(false);
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (const double weight : {0.0, -2.0}) {
+    TaskConfig c;
+    c.rewards.speed_error = weight;
+    auto env = MakeEnv(o, c);
+    env->Reset(3);
+    env->SetCommand({-0.8, 0.0, {0.5, 0.5}});  // told to back up, driven forward
+    for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+    const double dv = env->last_tracking().speed_error;
+    ASSERT_GT(dv, 0.8);
+    EXPECT_NEAR(env->last_terms()[kSpeedErrorTerm], weight * dv * kDt, 1e-12) << weight;
+    // the other terms do not see it: the speed kernel is the paper's
+    EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm], 3.0 * std::exp(-dv * dv) * kDt, 1e-12);
+  }
+}
+
 // A straight stunt ridden to its end with episode.settle_s = 1: the success and its reward
 // come a second after the last waypoint, or a fall in that second fails it.
 TEST(LineRideEnvTest, SettleSDefersTheSuccessAndAFallMeanwhileFailsIt) {

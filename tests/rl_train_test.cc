@@ -530,7 +530,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 9"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 10"),
               std::string::npos)
         << e.what();
   }

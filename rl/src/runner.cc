@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 9;
+constexpr std::uint32_t kCheckpointVersion = 10;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -471,8 +471,8 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     // versions 2 (before the baseline's critic), 3 (before the slip and pitch-rotation
     // metrics in the environments' state), 4 (a first layout of those), 5 (before the
     // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
-    // physics-step action delay) and 8 (before episode.settle_s) have the same networks: fine
-    // for --init-from
+    // physics-step action delay), 8 (before episode.settle_s) and 9 (before the speed_error
+    // reward term) have the same networks: fine for --init-from
     if (version != kCheckpointVersion &&
         !(networks_only && version >= 2 && version < kCheckpointVersion))
       throw common::ConfigError(path + ": checkpoint format version " + std::to_string(version) +

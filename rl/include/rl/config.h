@@ -53,6 +53,9 @@ struct RewardConfig {
   double stunt_success = 10.0;         ///< once per finished stunt (not in the paper)
   double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2 / sigma^2), per second
   double speed_tracking_sigma = 1.0;  ///< [m/s] that sigma (the paper's kernel: 1; ours)
+  /// times |v - v_cmd|, per second, in driving mode (ours; <= 0, 0 = off): a pull toward the
+  /// command at any distance, where the narrowed kernel is flat [1/m]
+  double speed_error = 0.0;
   double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2), per second
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
   double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second

@@ -58,7 +58,7 @@ const std::vector<std::string>& RewardTermNames() {
       "line",          "key_orientation",  "sequence_orientation", "stunt_success",
       "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
       "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
-      "speed_limit",   "termination",      "fork_target_limit"};
+      "speed_limit",   "termination",      "fork_target_limit", "speed_error"};
   return names;
 }
 
@@ -414,6 +414,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
       const double sv = dv / w.speed_tracking_sigma;
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
+      terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-dw * dw) * dt_;
       terms_[kPostureTrackingTerm] =
           w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1)) * dt_;

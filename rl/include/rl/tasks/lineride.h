@@ -80,6 +80,7 @@ enum RewardTerm : int {
   kSpeedLimitTerm,
   kTerminationTerm,
   kForkTargetLimitTerm,  ///< the fork target beyond the fork's stops (not in the paper)
+  kSpeedErrorTerm,       ///< |v - v_cmd| in driving mode (not in the paper)
   kNumRewardTerms,
 };
 /// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
