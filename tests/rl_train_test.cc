@@ -533,6 +533,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 10"),
               std::string::npos)
         << e.what();
+    EXPECT_NE(std::string(e.what()).find("umv train --init-from"), std::string::npos) << e.what();
   }
 }
 

@@ -475,9 +475,12 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     // reward term) have the same networks: fine for --init-from
     if (version != kCheckpointVersion &&
         !(networks_only && version >= 2 && version < kCheckpointVersion))
-      throw common::ConfigError(path + ": checkpoint format version " + std::to_string(version) +
-                                ", this build reads version " +
-                                std::to_string(kCheckpointVersion));
+      throw common::ConfigError(
+          path + ": checkpoint format version " + std::to_string(version) +
+          ", this build reads version " + std::to_string(kCheckpointVersion) +
+          (version >= 2 && version < kCheckpointVersion
+               ? "; its networks can start a new run: umv train --init-from its run directory"
+               : ""));
     const std::string payload = file.GetString();
     if (file.Get<std::uint64_t>() != Fnv1a64(payload))
       throw common::ConfigError(path + ": corrupted: the checksum does not match");
