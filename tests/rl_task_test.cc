@@ -345,18 +345,23 @@ TEST(LineRideEnvTest, StuntSpeedLimitThresholdAppliesInStuntModeOnly) {
   EXPECT_NEAR(env->last_terms()[kSpeedLimitTerm], -10.0 * (u - 0.5) * (u - 0.5) * kDt, 1e-12);
 }
 
+// 60 driving steps told to back up at 0.8 m/s while the rear wheel drives forward
+std::unique_ptr<LineRideEnv> ToldToBackUpDrivenForward(const TaskConfig& c) {
+  auto env = MakeEnv(Deployment(false), c);
+  env->Reset(3);
+  env->SetCommand({-0.8, 0.0, {0.5, 0.5}});
+  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+  return env;
+}
+
 // rewards.speed_tracking_sigma narrows the speed kernel: exp(-(dv / sigma)^2), the paper's
 // exp(-dv^2) at the default 1 m/s
 TEST(LineRideEnvTest, SpeedTrackingSigmaNarrowsTheSpeedKernel) {
-  const LineRideOptions o = Deployment(false);
-  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
   for (const double sigma : {1.0, 0.4}) {
     TaskConfig c;
     c.rewards.speed_tracking_sigma = sigma;
-    auto env = MakeEnv(o, c);
-    env->Reset(3);
-    env->SetCommand({-0.8, 0.0, {0.5, 0.5}});  // told to back up, driven forward
-    for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+    const auto env = ToldToBackUpDrivenForward(c);
     const double dv = env->last_tracking().speed_error;
     ASSERT_GT(dv, 0.8);  // it rolls forward
     EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm],
@@ -367,15 +372,10 @@ TEST(LineRideEnvTest, SpeedTrackingSigmaNarrowsTheSpeedKernel) {
 // rewards.speed_error (ours): -|dv| per second times its weight in driving mode, at any
 // distance from the command; off (0) by default
 TEST(LineRideEnvTest, SpeedErrorPullsTowardTheCommandAtAnyDistance) {
-  const LineRideOptions o = Deployment(false);
-  const std::vector<float> drive = {0.0f, 0.0f, 0.0f, 0.5f};
   for (const double weight : {0.0, -2.0}) {
     TaskConfig c;
     c.rewards.speed_error = weight;
-    auto env = MakeEnv(o, c);
-    env->Reset(3);
-    env->SetCommand({-0.8, 0.0, {0.5, 0.5}});  // told to back up, driven forward
-    for (int i = 0; i < 60; ++i) (void)env->Step(drive);
+    const auto env = ToldToBackUpDrivenForward(c);
     const double dv = env->last_tracking().speed_error;
     ASSERT_GT(dv, 0.8);
     EXPECT_NEAR(env->last_terms()[kSpeedErrorTerm], weight * dv * kDt, 1e-12) << weight;
