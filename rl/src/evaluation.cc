@@ -269,19 +269,20 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
   r.episodes = config.episodes;
   LegSums total{};
   for (std::size_t l = 0; l < sequence.size(); ++l) {
-    LegSums sums{};
-    for (const DrivingOutcome& o : outcomes)
-      for (std::size_t k = 0; k < sums.size(); ++k) sums[k] += o.legs[l][k];
-    for (std::size_t k = 0; k < sums.size(); ++k) total[k] += sums[k];
     DrivingLegResult leg;
     leg.leg = sequence[l];
+    LegSums sums{};
+    for (const DrivingOutcome& o : outcomes) {
+      for (std::size_t k = 0; k < sums.size(); ++k) sums[k] += o.legs[l][k];
+      if (o.fell_leg == static_cast<int>(l)) ++leg.falls;
+    }
+    for (std::size_t k = 0; k < sums.size(); ++k) total[k] += sums[k];
     if (sums[3] > 0) {
       leg.speed_error = sums[0] / sums[3];
       leg.yaw_rate_error = sums[1] / sums[3];
       leg.posture_error = sums[2] / sums[3];
       leg.mean_speed = sequence[l].speed + sums[4] / sums[3];
     }
-    for (const DrivingOutcome& o : outcomes) leg.falls += o.fell_leg == static_cast<int>(l) ? 1 : 0;
     r.falls += leg.falls;
     r.legs.push_back(leg);
     r.seconds += sequence[l].seconds;

@@ -473,14 +473,13 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
     // physics-step action delay), 8 (before episode.settle_s) and 9 (before the speed_error
     // reward term) have the same networks: fine for --init-from
-    if (version != kCheckpointVersion &&
-        !(networks_only && version >= 2 && version < kCheckpointVersion))
+    const bool older = version >= 2 && version < kCheckpointVersion;
+    if (version != kCheckpointVersion && !(networks_only && older))
       throw common::ConfigError(
           path + ": checkpoint format version " + std::to_string(version) +
           ", this build reads version " + std::to_string(kCheckpointVersion) +
-          (version >= 2 && version < kCheckpointVersion
-               ? "; its networks can start a new run: umv train --init-from its run directory"
-               : ""));
+          (older ? "; its networks can start a new run: umv train --init-from its run directory"
+                 : ""));
     const std::string payload = file.GetString();
     if (file.Get<std::uint64_t>() != Fnv1a64(payload))
       throw common::ConfigError(path + ": corrupted: the checksum does not match");
