@@ -18,6 +18,7 @@ task:
       max: 1.5                           # [m/s] forward speed at reset, upper end
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
     settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
+    trigger_min_speed: -10               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
   commands:
     speed:
       min: -1                            # [m/s] forward speed command, lower end

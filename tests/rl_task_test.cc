@@ -561,6 +561,44 @@ TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
   }
 }
 
+// episode.trigger_min_speed (ours): past t_switch the stunt still waits while the speed
+// command is below it, and starts on the first step that ends with both the command and
+// the forward speed at least it
+TEST(LineRideEnvTest, TriggerMinSpeedWaitsForAForwardCommandAndSpeed) {
+  TaskConfig c;
+  c.episode.trigger_min_speed = 0.5;
+  c.episode.initial_speed = {1.0, 1.0};
+  LineRideOptions o = Deployment(false);
+  o.auto_trigger = true;
+  auto env = MakeEnv(o, c);
+  env->Reset(11);
+  const double t_switch = env->next_switch();
+  env->SetCommand({-0.5, 0.0, {0.5, 0.5}});
+  const std::vector<float> slow = {0.0f, 0.0f, 0.0f, 0.0f}, drive = {0.0f, 0.0f, 0.0f, 0.5f};
+  while (env->time() < t_switch + 1.0) {
+    ASSERT_FALSE(env->Step(slow).done()) << "fell at " << env->time();
+    ASSERT_EQ(env->mode(), Mode::kDriving) << "triggered at " << env->time();
+  }
+  EXPECT_FALSE(env->TriggerReady());
+  env->SetCommand({1.0, 0.0, {0.5, 0.5}});
+  int slow_steps = 0;
+  while (env->mode() == Mode::kDriving && env->time() < t_switch + 6.0) {
+    ASSERT_FALSE(env->Step(drive).done()) << "fell at " << env->time();
+    const BaseState b = env->robot().base();
+    const double yaw = std::atan2(2.0 * (b.orientation.w() * b.orientation.z() +
+                                         b.orientation.x() * b.orientation.y()),
+                                  1.0 - 2.0 * (b.orientation.y() * b.orientation.y() +
+                                               b.orientation.z() * b.orientation.z()));
+    const double v = b.linear_velocity.x() * std::cos(yaw) + b.linear_velocity.y() * std::sin(yaw);
+    EXPECT_EQ(env->mode() == Mode::kStunt, v >= 0.5) << "at " << env->time() << ", v " << v;
+    if (v < 0.5) ++slow_steps;
+  }
+  EXPECT_EQ(env->mode(), Mode::kStunt);
+  EXPECT_GT(slow_steps, 0);  // it had to speed up first: the speed half of the gate was tried
+  // the default triggers at t_switch whatever the command (the test above)
+  EXPECT_EQ(TaskConfig{}.episode.trigger_min_speed, -10.0);
+}
+
 TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile) {
   const StuntSpec turn = LoadStunt("stunts/threepointturn.yaml");
   CurriculumConfig c;

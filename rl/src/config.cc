@@ -41,6 +41,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
                "|roll| beyond this in driving mode is a fall"});
   f.push_back({e + "settle_s", &c.episode.settle_s, 0.0, 60.0, "s",
                "a finished stunt counts once the robot has not fallen this long after it (ours)"});
+  f.push_back({e + "trigger_min_speed", &c.episode.trigger_min_speed, -10.0, 10.0, "m/s",
+               "a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)"});
 
   const std::string k = prefix + "commands.";
   AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");

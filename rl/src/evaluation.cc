@@ -48,9 +48,10 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   double end_time = config.max_episode_s;
   while (env.time() < end_time) {
     const std::size_t events_before = env.events().size();
-    // trigger after each driving interval, until the episode's stunts are used up
+    // trigger after each driving interval (once episode.trigger_min_speed lets it), until
+    // the episode's stunts are used up
     if (env.mode() == Mode::kDriving && out.attempts < config.stunts_per_episode &&
-        env.time() >= next_trigger) {
+        env.time() >= next_trigger && env.TriggerReady()) {
       env.TriggerStunt();
       ++out.attempts;
     }

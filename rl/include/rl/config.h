@@ -32,6 +32,9 @@ struct EpisodeConfig {
   /// A finished stunt counts (and earns rewards.stunt_success) only once the robot has not
   /// fallen for this long after the last waypoint; 0 = at the last waypoint (ours) [s].
   double settle_s = 0.0;
+  /// A stunt is triggered (in training and by umv eval) only while the speed command and the
+  /// base's forward speed are both at least this; -10 = whenever t_switch has passed (ours) [m/s].
+  double trigger_min_speed = -10.0;
 };
 
 /// Driving commands: value ranges and resampling intervals (paper table).

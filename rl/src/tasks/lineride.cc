@@ -13,6 +13,12 @@ double HeadingYaw(const Quat& q) {
   return std::atan2(R(1, 0), R(0, 0));
 }
 
+// the base's velocity along its heading [m/s]
+double ForwardSpeed(const BaseState& b) {
+  const double yaw = HeadingYaw(b.orientation);
+  return b.linear_velocity.dot(Vec3(std::cos(yaw), std::sin(yaw), 0.0));
+}
+
 double RollOf(const Quat& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
   return std::atan2(R(2, 1), R(2, 2));
@@ -147,6 +153,11 @@ bool LineRideEnv::SetStunt(std::shared_ptr<const StuntSpec> stunt) {
   stunt_ = std::move(stunt);
   ApplyLevel(level_);
   return true;
+}
+
+bool LineRideEnv::TriggerReady() const {
+  const double v_min = config_.episode.trigger_min_speed;
+  return command_.speed >= v_min && ForwardSpeed(robot_->base()) >= v_min;
 }
 
 bool LineRideEnv::TriggerStunt() {
@@ -379,8 +390,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       next_kick_ = time_ + Sample(rng_, dr.kick_interval);
     }
     b = robot_->base();
-    const double yaw = HeadingYaw(b.orientation);
-    const double speed = b.linear_velocity.dot(Vec3(std::cos(yaw), std::sin(yaw), 0.0));
+    const double speed = ForwardSpeed(b);
     const double yaw_rate = b.angular_velocity.z();
 
     // regularization, both modes (per second)
@@ -427,7 +437,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
         out.terminated = true;
       } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
         ResolveSettling(false);
-      } else if (options_.auto_trigger && time_ >= next_switch_) {
+      } else if (options_.auto_trigger && time_ >= next_switch_ && TriggerReady()) {
         StartStunt();
       }
     } else if (baseline_) {

@@ -162,6 +162,10 @@ class LineRideEnv final : public Env {
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
   bool TriggerStunt();
+  /// Whether episode.trigger_min_speed lets a stunt be triggered now: the speed command and
+  /// the base's forward speed are both at least it. The training trigger and umv eval wait
+  /// for it after t_switch; TriggerStunt (deployment) does not ask.
+  bool TriggerReady() const;
   /// Sets the driving command (deployment; used when options.auto_commands is false).
   void SetCommand(const DrivingCommand& command);
   /// Switches to another stunt for the next trigger (deployment with one policy per stunt).
