@@ -206,6 +206,29 @@ TEST(StuntTrackerTest, MetricsOfAHop) {
   EXPECT_NEAR(m.traveled, spec.dense.length(), 0.3);  // finished within the last margin
 }
 
+// final_yaw_deg is the heading change, unwrapped: a U-turn left ends at +180 (not -180
+// half the time), a turn and a half at 540, and a flip (whose x-axis yaw jumps by 180 through
+// the vertical) turns the heading by nothing
+TEST(StuntTrackerTest, HeadingChangeUnwrapsTurnsAndIgnoresFlips) {
+  const StuntSpec spec = StraightStunt(2);
+  StuntTracker t(spec);
+  t.Start();
+  for (int i = 0; i <= 108; ++i)  // 5-degree steps to 540 degrees left
+    t.Update(Vec3::Zero(), Quat(Eigen::AngleAxisd(5.0 * i * kDeg, Vec3::UnitZ())), false, kDt);
+  EXPECT_NEAR(t.metrics().final_yaw_deg, 540.0, 1e-9);
+  t.Start();
+  for (int i = 0; i <= 37; ++i)  // 185 degrees right
+    t.Update(Vec3::Zero(), Quat(Eigen::AngleAxisd(-5.0 * i * kDeg, Vec3::UnitZ())), false, kDt);
+  EXPECT_NEAR(t.metrics().final_yaw_deg, -185.0, 1e-9);
+  t.Start();
+  const Quat left(Eigen::AngleAxisd(30.0 * kDeg, Vec3::UnitZ()));
+  for (int i = 0; i <= 72; ++i) {  // turned 30 degrees left, a backflip in 5-degree steps
+    t.Update(Vec3::Zero(), left * Quat(Eigen::AngleAxisd(-5.0 * i * kDeg, Vec3::UnitY())), false,
+             kDt);
+    EXPECT_NEAR(t.metrics().final_yaw_deg, 30.0, 1e-6) << 5 * i;
+  }
+}
+
 TEST(StuntTrackerTest, PitchRotationUnwrapsAFullFlip) {
   const StuntSpec spec = StraightStunt(2);
   StuntTracker t(spec);

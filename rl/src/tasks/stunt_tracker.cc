@@ -206,7 +206,11 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
   m.duration += dt;
   m.traveled = traveled_;
   const Vec3 rpy = RollPitchYawDegFromQuat(q);
-  m.final_yaw_deg = rpy.z();
+  // the heading change, unwrapped: each step's change taken modulo 180 degrees, as the yaw
+  // of the body's x axis jumps by 180 when a flip takes the axis through the vertical
+  double turn = std::remainder(rpy.z() - m.final_yaw_deg, 360.0);
+  if (std::abs(turn) > 90.0) turn = std::remainder(turn + 180.0, 360.0);
+  m.final_yaw_deg += turn;
 
   // pitch when the rise falls through 15 cm after an apex above it
   if (!m.pitch_at_15cm_valid && z_prev_ >= kPitchProbeHeight && x.z() < kPitchProbeHeight) {

@@ -43,7 +43,7 @@ struct StuntMetrics {
   int waypoints_reached = 0;
   int waypoints_total = 0;
   int key_orientations_met = 0;
-  double final_yaw_deg = 0.0;     ///< base yaw relative to the trigger heading at the end
+  double final_yaw_deg = 0.0;     ///< heading change since the trigger, unwrapped (a U-turn left is +180, two turns +720) [deg]
   /// The largest |rotation| about the body's lateral (y) axis since the attempt's first
   /// update (one policy step after the trigger), summed step by step: 360 for a full flip,
   /// 0 for a flat turn [deg].
