@@ -608,10 +608,7 @@ TEST(LineRideEnvTest, TriggerMinSpeedWaitsForAForwardCommandAndSpeed) {
   while (env->mode() == Mode::kDriving && env->time() < t_switch + 6.0) {
     ASSERT_FALSE(env->Step(drive).done()) << "fell at " << env->time();
     const BaseState b = env->robot().base();
-    const double yaw = std::atan2(2.0 * (b.orientation.w() * b.orientation.z() +
-                                         b.orientation.x() * b.orientation.y()),
-                                  1.0 - 2.0 * (b.orientation.y() * b.orientation.y() +
-                                               b.orientation.z() * b.orientation.z()));
+    const double yaw = RollPitchYawDegFromQuat(b.orientation).z() * kDeg;
     const double v = b.linear_velocity.x() * std::cos(yaw) + b.linear_velocity.y() * std::sin(yaw);
     EXPECT_EQ(env->mode() == Mode::kStunt, v >= 0.5) << "at " << env->time() << ", v " << v;
     if (v < 0.5) ++slow_steps;
