@@ -146,5 +146,5 @@ runner:
   threads: 1                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
-  time_budget_s: 3900                    # [s] stop after this wall time, 0 = none
+  time_budget_s: 1200                    # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt
