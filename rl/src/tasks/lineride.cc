@@ -155,9 +155,11 @@ bool LineRideEnv::SetStunt(std::shared_ptr<const StuntSpec> stunt) {
   return true;
 }
 
-bool LineRideEnv::TriggerReady() const {
+bool LineRideEnv::TriggerReady() const { return TriggerAllowed(ForwardSpeed(robot_->base())); }
+
+bool LineRideEnv::TriggerAllowed(double forward_speed) const {
   const double v_min = config_.episode.trigger_min_speed;
-  return command_.speed >= v_min && ForwardSpeed(robot_->base()) >= v_min;
+  return command_.speed >= v_min && forward_speed >= v_min;
 }
 
 bool LineRideEnv::TriggerStunt() {
@@ -437,7 +439,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
         out.terminated = true;
       } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
         ResolveSettling(false);
-      } else if (options_.auto_trigger && time_ >= next_switch_ && TriggerReady()) {
+      } else if (options_.auto_trigger && time_ >= next_switch_ && TriggerAllowed(speed)) {
         StartStunt();
       }
     } else if (baseline_) {

@@ -204,6 +204,8 @@ class LineRideEnv final : public Env {
 
  private:
   void SampleCommands(bool all);
+  // TriggerReady with the base's forward speed already measured (the env step has it)
+  bool TriggerAllowed(double forward_speed) const;
   void StartStunt();
   void ApplyLevel(double level);
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
