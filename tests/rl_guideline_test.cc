@@ -467,6 +467,70 @@ TEST(StuntFileTest, ValidVariantsParse) {
   EXPECT_EQ(pts.margin, 0.2);
 }
 
+// ---- passes the actor cannot tell apart -------------------------------------------------------
+
+TEST(LineAliasTest, ASecondPassTheSameWayThatLeavesDifferentlyIsFlagged) {
+  // a square, then along its first side again 2 cm aside, then off the other way (resample:
+  // false, so the points after the first are the waypoints): waypoints 1 (1, 0) and 5
+  // (1, 0.02) are both entered going +x; from 1 the line goes +y, from 5 it goes -y
+  const std::string square =
+      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
+      "[1, 1, 0], [0, 1, 0], [0, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]\n";
+  const std::vector<LineAlias> a = FindLineAliases(ParseStunt(kHead + square, "sq.yaml", "."));
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].first, 0);
+  EXPECT_EQ(a[0].second, 4);
+  EXPECT_NEAR(a[0].distance, 0.02, 1e-12);
+  EXPECT_NEAR(a[0].entry_deg, 0.0, 1e-9);
+  EXPECT_NEAR(a[0].split_deg, 180.0, 1e-9);
+
+  // the same second pass ridden the other way (-x, as when backing up) is not flagged
+  const std::string back =
+      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
+      "[1, 1, 0], [2, 1, 0], [2, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]\n";
+  EXPECT_TRUE(FindLineAliases(ParseStunt(kHead + back, "back.yaml", ".")).empty());
+  // nor one that goes on the same way (a second lap)
+  const std::string lap =
+      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
+      "[1, 1, 0], [0, 1, 0], [0, 0.02, 0], [1, 0.02, 0], [1, 1.02, 0]]\n";
+  EXPECT_TRUE(FindLineAliases(ParseStunt(kHead + lap, "lap.yaml", ".")).empty());
+}
+
+TEST(LineAliasTest, TheKTurnsSharedLegIsFlaggedAndTheOtherLinesAreNot) {
+  // threepointturn_k.yaml: waypoint 8 (1.500, 1.499), entered from 7 (1.462, 1.208), runs
+  // straight on to the reversal point 10; waypoint 16 (1.500, 1.500), entered from 15
+  // (1.500, 1.207), turns left. Entry atan(0.038 / 0.291) = 7.4 deg; the third segment
+  // goes -y from 10 and along (-0.135, 0.259) from 18: 180 - atan(0.135 / 0.259) = 152.5 deg.
+  const std::vector<LineAlias> k = FindLineAliases(LoadStunt("stunts/threepointturn_k.yaml"));
+  ASSERT_EQ(k.size(), 2u);
+  EXPECT_EQ(k[0].first, 7);
+  EXPECT_EQ(k[0].second, 15);
+  EXPECT_NEAR(k[0].distance, 0.001, 5e-4);
+  EXPECT_NEAR(k[0].entry_deg, 7.4, 0.3);
+  EXPECT_NEAR(k[0].split_deg, 152.5, 0.5);
+  EXPECT_EQ(k[1].first, 8);  // waypoints 9 (1.500, 1.793) and 17 (1.462, 1.791)
+  EXPECT_EQ(k[1].second, 16);
+  EXPECT_NEAR(k[1].distance, 0.038, 1e-3);
+
+  for (const auto& path : kShipped) EXPECT_TRUE(FindLineAliases(LoadStunt(path)).empty()) << path;
+  for (const char* path : {"stunts/threepointturn_k_apart.yaml", "stunts/threepointturn_keys.yaml",
+                           "stunts/threepointturn_straight.yaml"})
+    EXPECT_TRUE(FindLineAliases(LoadStunt(path)).empty()) << path;
+}
+
+TEST(GuidelineCliTest, CheckWarnsOfPassesTheActorCannotTellApart) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const umv_test::UmvRun r = umv_test::RunUmv("guideline check stunts/threepointturn_k.yaml");
+  EXPECT_EQ(r.code, 0) << r.err;  // a warning, not an error
+  EXPECT_NE(r.out.find("stunts/threepointturn_k.yaml: ok (26 waypoints"), std::string::npos);
+  EXPECT_NE(r.err.find("warning: stunts/threepointturn_k.yaml: waypoints 8 and 16 are 0.001 m "
+                       "apart and the line enters both the same way (7 degrees apart), then "
+                       "goes on differently (153 degrees apart"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("waypoints 9 and 17"), std::string::npos) << r.err;
+}
+
 class PointFileTest : public ::testing::Test {
  protected:
   void SetUp() override {

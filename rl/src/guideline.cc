@@ -662,6 +662,31 @@ StuntSpec ScaleStuntHeight(const StuntSpec& stunt, double scale) {
   return out;
 }
 
+std::vector<LineAlias> FindLineAliases(const StuntSpec& stunt, double entry_max_deg,
+                                       double split_min_deg, int lookahead) {
+  const std::vector<Waypoint>& w = stunt.waypoints;
+  const int n = static_cast<int>(w.size());
+  const auto at = [&](int i) -> Vec3 { return i < 0 ? Vec3::Zero() : w[i].p; };
+  const auto angle_deg = [](const Vec3& a, const Vec3& b) {
+    const double norms = a.norm() * b.norm();
+    return norms < 1e-12 ? 0.0 : std::acos(std::clamp(a.dot(b) / norms, -1.0, 1.0)) * kRadToDeg;
+  };
+  std::vector<LineAlias> out;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const double distance = (w[i].p - w[j].p).norm();
+      if (w[j].d - w[i].d <= 2.0 * stunt.margin || distance >= 0.5 * stunt.margin) continue;
+      const double entry = angle_deg(w[i].p - at(i - 1), w[j].p - at(j - 1));
+      if (entry > entry_max_deg) continue;
+      double split = 0.0;
+      for (int k = 0; k < lookahead && j + k + 1 < n; ++k)
+        split = std::max(split, angle_deg(at(i + k + 1) - at(i + k), at(j + k + 1) - at(j + k)));
+      if (split >= split_min_deg) out.push_back({i, j, distance, entry, split});
+    }
+  }
+  return out;
+}
+
 std::string DescribeStunt(const StuntSpec& stunt) {
   std::string out = stunt.name + (stunt.description.empty() ? "" : ": " + stunt.description) + "\n";
   if (!stunt.source.empty()) out += "source: " + stunt.source + "\n";

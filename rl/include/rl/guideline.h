@@ -110,6 +110,23 @@ StuntSpec ParseStunt(const std::string& yaml_text, const std::string& origin,
 /// curve between the same two samples), its d_i is the scaled curve's arc length there, and
 /// the key orientations stay on their waypoints.
 StuntSpec ScaleStuntHeight(const StuntSpec& stunt, double scale);
+/// Two passes of the guideline that the actor may not tell apart (ours; `umv guideline check`
+/// warns of them): waypoints `first` < `second`, more than two margins apart along the line,
+/// lie within half the margin of each other and the line enters both in about the same direction,
+/// but goes on from them differently. The actor observes its position in the trigger frame
+/// (with task.observations.heading, its heading too) and not its progress along the line, so
+/// at such a place one observation asks for two motions.
+struct LineAlias {
+  int first = -1;            ///< 0-based waypoint index
+  int second = -1;           ///< 0-based waypoint index, > first
+  double distance = 0.0;     ///< |p_first - p_second| [m]
+  double entry_deg = 0.0;    ///< angle between the directions the line enters them [deg]
+  double split_deg = 0.0;    ///< largest angle between the next segments' directions [deg]
+};
+/// Every such pair: entry within `entry_max_deg`, split of at least `split_min_deg` within
+/// the next `lookahead` segments (the line enters waypoint 1 from the trigger point).
+std::vector<LineAlias> FindLineAliases(const StuntSpec& stunt, double entry_max_deg = 15.0,
+                                       double split_min_deg = 45.0, int lookahead = 3);
 /// Human-readable listing: waypoints with arc lengths, margin, key orientations in degrees.
 std::string DescribeStunt(const StuntSpec& stunt);
 
