@@ -147,6 +147,7 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
       {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
       {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
+      {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
