@@ -65,10 +65,11 @@ int GuidelineCheck(const std::vector<std::string>& paths) {
         fmt::print(stderr,
                    "warning: {}: waypoints {} and {} are {:.3f} m apart and the line enters both "
                    "the same way ({:.0f} degrees apart), then goes on differently ({:.0f} degrees "
-                   "apart within 3 segments); the actor sees where it is, not how far along the "
+                   "apart within {} segments); the actor sees where it is, not how far along the "
                    "line it is, so it cannot tell the two passes apart: move one pass aside "
                    "(see stunts/README.md, \"Passes the policy cannot tell apart\")\n",
-                   path, a.first + 1, a.second + 1, a.distance, a.entry_deg, a.split_deg);
+                   path, a.first + 1, a.second + 1, a.distance, a.entry_deg, a.split_deg,
+                   rl::kLineAliasLookahead);
     } catch (const rl::StuntError& e) {
       std::fflush(stdout);
       fmt::print(stderr, "error: {}\n", e.what());

@@ -123,10 +123,13 @@ struct LineAlias {
   double entry_deg = 0.0;    ///< angle between the directions the line enters them [deg]
   double split_deg = 0.0;    ///< largest angle between the next segments' directions [deg]
 };
+/// Segments after the two waypoints that FindLineAliases compares by default.
+inline constexpr int kLineAliasLookahead = 3;
 /// Every such pair: entry within `entry_max_deg`, split of at least `split_min_deg` within
 /// the next `lookahead` segments (the line enters waypoint 1 from the trigger point).
 std::vector<LineAlias> FindLineAliases(const StuntSpec& stunt, double entry_max_deg = 15.0,
-                                       double split_min_deg = 45.0, int lookahead = 3);
+                                       double split_min_deg = 45.0,
+                                       int lookahead = kLineAliasLookahead);
 /// Human-readable listing: waypoints with arc lengths, margin, key orientations in degrees.
 std::string DescribeStunt(const StuntSpec& stunt);
 
