@@ -469,14 +469,18 @@ TEST(StuntFileTest, ValidVariantsParse) {
 
 // ---- passes the actor cannot tell apart -------------------------------------------------------
 
+// a stunt whose waypoints are `points` after the first (type: points, resample: false)
+StuntSpec FromWaypoints(const std::string& points) {
+  return ParseStunt(
+      kHead + "guideline:\n  type: points\n  resample: false\n  points: " + points + "\n",
+      "alias.yaml", ".");
+}
+
 TEST(LineAliasTest, ASecondPassTheSameWayThatLeavesDifferentlyIsFlagged) {
-  // a square, then along its first side again 2 cm aside, then off the other way (resample:
-  // false, so the points after the first are the waypoints): waypoints 1 (1, 0) and 5
-  // (1, 0.02) are both entered going +x; from 1 the line goes +y, from 5 it goes -y
-  const std::string square =
-      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
-      "[1, 1, 0], [0, 1, 0], [0, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]\n";
-  const std::vector<LineAlias> a = FindLineAliases(ParseStunt(kHead + square, "sq.yaml", "."));
+  // a square, then along its first side again 2 cm aside, then off the other way: waypoints
+  // 1 (1, 0) and 5 (1, 0.02) are both entered going +x; from 1 the line goes +y, from 5 -y
+  const std::vector<LineAlias> a = FindLineAliases(FromWaypoints(
+      "[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]"));
   ASSERT_EQ(a.size(), 1u);
   EXPECT_EQ(a[0].first, 0);
   EXPECT_EQ(a[0].second, 4);
@@ -485,15 +489,13 @@ TEST(LineAliasTest, ASecondPassTheSameWayThatLeavesDifferentlyIsFlagged) {
   EXPECT_NEAR(a[0].split_deg, 180.0, 1e-9);
 
   // the same second pass ridden the other way (-x, as when backing up) is not flagged
-  const std::string back =
-      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
-      "[1, 1, 0], [2, 1, 0], [2, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]\n";
-  EXPECT_TRUE(FindLineAliases(ParseStunt(kHead + back, "back.yaml", ".")).empty());
+  EXPECT_TRUE(FindLineAliases(FromWaypoints("[[0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0], "
+                                            "[2, 0.02, 0], [1, 0.02, 0], [1, -1, 0]]"))
+                  .empty());
   // nor one that goes on the same way (a second lap)
-  const std::string lap =
-      "guideline:\n  type: points\n  resample: false\n  points: [[0, 0, 0], [1, 0, 0], "
-      "[1, 1, 0], [0, 1, 0], [0, 0.02, 0], [1, 0.02, 0], [1, 1.02, 0]]\n";
-  EXPECT_TRUE(FindLineAliases(ParseStunt(kHead + lap, "lap.yaml", ".")).empty());
+  EXPECT_TRUE(FindLineAliases(FromWaypoints("[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], "
+                                            "[0, 0.02, 0], [1, 0.02, 0], [1, 1.02, 0]]"))
+                  .empty());
 }
 
 TEST(LineAliasTest, TheKTurnsSharedLegIsFlaggedAndTheOtherLinesAreNot) {
