@@ -100,7 +100,7 @@ void RunEval(const EvalOptions& o) {
     fmt::print("\n");
   }
   if (!o.json.empty()) {
-    common::WriteFileAtomic(o.json, r.ToJson(o.policy, stunt.name));
+    common::WriteFileAtomic(o.json, r.ToJson(o.policy, stunt));
     fmt::print("written {}\n", o.json);
   }
   if (config.record) {

@@ -44,7 +44,7 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
   const EvalResult a = Evaluate(policy, stunt, TaskConfig{}, umv::UmvParams{}, c);
   c.threads = 1;
   const EvalResult b = Evaluate(policy, stunt, TaskConfig{}, umv::UmvParams{}, c);
-  EXPECT_EQ(a.ToJson("p", "s"), b.ToJson("p", "s"));  // any thread count, same bits
+  EXPECT_EQ(a.ToJson("p", stunt), b.ToJson("p", stunt));  // any thread count, same bits
   EXPECT_EQ(a.episodes, 12);
   EXPECT_EQ(a.score_histogram[0] + a.score_histogram[1] + a.score_histogram[2] +
                 a.score_histogram[3],
@@ -124,7 +124,20 @@ TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {
   EXPECT_TRUE(j.contains("success_rate"));
   EXPECT_EQ(j["score_histogram"].size(), 4u);
   EXPECT_EQ(j["stunt"], "MiniHop");
+  EXPECT_EQ(j["stunt_file"], "stunts/minihop.yaml");  // the policy's own: no --stunt
   EXPECT_EQ(j["level"], 1.0);
+  EXPECT_EQ(j["seed"], 1000);
+  EXPECT_EQ(j["randomized"], true);
+  // --stunt and --seed are what the JSON names
+  ASSERT_EQ(RunUmv("eval --policy " + (dir / "policy.bin").string() +
+                   " --stunt stunts/minihop_no_ko.yaml --seed 2024 --no-randomization "
+                   "--episodes 2 --json " + (dir / "other.json").string())
+                .code,
+            0);
+  const auto other = nlohmann::json::parse(std::ifstream(dir / "other.json"));
+  EXPECT_EQ(other["stunt_file"], "stunts/minihop_no_ko.yaml");
+  EXPECT_EQ(other["seed"], 2024);
+  EXPECT_EQ(other["randomized"], false);
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "missing.bin").string()).code, 2);
   std::ofstream(dir / "bad.bin") << "not a policy";
   EXPECT_EQ(RunUmv("eval --policy " + (dir / "bad.bin").string()).code, 2);

@@ -33,20 +33,23 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     SCOPED_TRACE(path.string());
     const Policy policy = LoadPolicy(path.string());
     ASSERT_FALSE(policy.stunt_file.empty());
-    const StuntSpec stunt = LoadStunt(policy.stunt_file);
+    // the stunt file the shipped figure was measured on (eval.json's stunt_file: a policy
+    // trained on a tighter copy of its stunt is evaluated on the stunt itself), else the
+    // one it was trained on
+    const auto shipped = nlohmann::json::parse(std::ifstream(path.parent_path() / "eval.json"));
+    const StuntSpec stunt = LoadStunt(shipped.value("stunt_file", policy.stunt_file));
     EXPECT_EQ(stunt.name, policy.stunt);
     const TaskConfig task = PolicyTask(policy, path.string());
     // 8 episodes of 3 stunts with randomization on, seeds not used in training: the mean
     // score may fall short of the one measured at shipping (eval.json, 100 episodes) by at
     // most 0.9 of 3, about two standard deviations of an 8-episode mean; a broken policy
     // scores near 0
-    const auto shipped = nlohmann::json::parse(std::ifstream(path.parent_path() / "eval.json"));
     EvalConfig c;
     c.episodes = 8;
     c.seed = 7000;
     const EvalResult r = Evaluate(policy, stunt, task, umv::UmvParams{}, c);
     EXPECT_GE(r.mean_score, shipped.at("mean_score").get<double>() - 0.9)
-        << r.ToJson(path.string(), stunt.name);
+        << r.ToJson(path.string(), stunt);
     EXPECT_GE(r.mean_score, 1.5);
     // hops are real hops: the guideline's top is high, the apex of the successful ones too
     double top = 0.0;

@@ -268,6 +268,7 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
   if (Communicator::World().rank() != 0) return {};  // rank 0 gathered every episode
   DrivingEvalResult r;
   r.episodes = config.episodes;
+  r.seed = config.seed;
   LegSums total{};
   for (std::size_t l = 0; l < sequence.size(); ++l) {
     DrivingLegResult leg;
@@ -300,6 +301,7 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
   nlohmann::json j;
   j["policy"] = policy;
   j["episodes"] = episodes;
+  j["seed"] = seed;
   j["falls"] = falls;
   j["seconds"] = seconds;
   j["settle_s"] = kDrivingSettleS;
@@ -338,6 +340,8 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
   // aggregate in episode order
   EvalResult r;
   r.level = config.level;
+  r.seed = config.seed;
+  r.randomized = config.randomize;
   r.episodes = config.episodes;
   int driving_steps = 0;
   double speed_error = 0.0, yaw_error = 0.0;
@@ -424,11 +428,14 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
   return r;
 }
 
-std::string EvalResult::ToJson(const std::string& policy, const std::string& stunt) const {
+std::string EvalResult::ToJson(const std::string& policy, const StuntSpec& stunt) const {
   nlohmann::json j;
   j["policy"] = policy;
-  j["stunt"] = stunt;
+  j["stunt"] = stunt.name;
+  j["stunt_file"] = stunt.source;
   j["level"] = level;
+  j["seed"] = seed;
+  j["randomized"] = randomized;
   j["episodes"] = episodes;
   j["attempts"] = attempts;
   j["successes"] = successes;

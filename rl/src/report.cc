@@ -280,7 +280,7 @@ std::string ReportJson(const Report& r) {
   j["policies"] = nlohmann::json::array();
   for (const ReportEntry& e : r.entries) {
     const auto [lo, hi] = WilsonInterval(e.eval.successes, e.eval.attempts);
-    nlohmann::json p = nlohmann::json::parse(e.eval.ToJson(e.policy, r.stunt.name));
+    nlohmann::json p = nlohmann::json::parse(e.eval.ToJson(e.policy, r.stunt));
     p["name"] = e.name;
     p["method"] = e.method;
     p["interval"] = e.interval;

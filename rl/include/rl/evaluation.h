@@ -40,6 +40,8 @@ struct StuntTrajectory {
 /// Means are over the attempts they apply to; counts are totals.
 struct EvalResult {
   double level = 1.0;            ///< the curriculum level it ran at (EvalConfig::level)
+  std::uint64_t seed = 0;        ///< the evaluation seed (EvalConfig::seed)
+  bool randomized = true;        ///< domain randomization was on (EvalConfig::randomize)
   int episodes = 0;
   int attempts = 0;              ///< stunts triggered
   int successes = 0;
@@ -75,8 +77,9 @@ struct EvalResult {
   std::vector<StuntTrajectory> trajectories;
   /// Every episode, when EvalConfig::record (source left empty for the caller).
   Recording recording;
-  /// JSON text of the result (the keys of this struct, snake_case).
-  std::string ToJson(const std::string& policy, const std::string& stunt) const;
+  /// JSON text of the result (the keys of this struct, snake_case), with the policy file,
+  /// the stunt's name and the stunt file it ran on ("stunt_file", StuntSpec::source).
+  std::string ToJson(const std::string& policy, const StuntSpec& stunt) const;
 };
 
 /// Runs `config.episodes` episodes of `policy` on `stunt` (the policy's mean action). An
@@ -115,6 +118,7 @@ inline constexpr double kDrivingSettleS = 1.0;  ///< transient left out after a 
 
 struct DrivingEvalResult {
   int episodes = 0;
+  std::uint64_t seed = 0;       ///< the evaluation seed (EvalConfig::seed)
   int falls = 0;                ///< episodes that ended in a fall (or a blow-up): the legs' sum
   double seconds = 0.0;         ///< length of the sequence [s]
   double mean_speed_error = 0.0, mean_yaw_rate_error = 0.0, mean_posture_error = 0.0;
