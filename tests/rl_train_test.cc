@@ -148,6 +148,8 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
       {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
       {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
+      {"configs/threepointturn_polish.yaml", "policies/threepointturn/stage1"},
+      {"configs/threepointturn_lowlr.yaml", "policies/threepointturn"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
