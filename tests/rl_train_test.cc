@@ -150,6 +150,7 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
       {"configs/threepointturn_polish.yaml", "policies/threepointturn/stage1"},
       {"configs/threepointturn_lowlr.yaml", "policies/threepointturn"},
+      {"configs/threepointturn_drive.yaml", "policies/unfinished/threepointturn_drive"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
