@@ -3,12 +3,15 @@
 configuration, the training log thinned to every 10th iteration (plus the last), and
 training.json with what the README quotes: iterations, env steps, the summed iteration time,
 the machine, and the env steps at which the full-height stunt first reached 90% success
-over 20 consecutive iterations. Files are written to a temporary name, then renamed."""
+over 20 consecutive iterations. The log is cut at the policy's own iteration count, so a
+run's policy.bin copied aside mid-run (a snapshot) ships with the log that made it. Files are
+written to a temporary name, then renamed."""
 import argparse
 import json
 import os
 import platform
 import shutil
+import struct
 import sys
 
 
@@ -17,6 +20,20 @@ def atomic_write(path, text):
     with open(tmp, "w") as f:
         f.write(text)
     os.replace(tmp, path)
+
+
+def policy_iterations(path):
+    """The training iterations a policy file records (rl/src/policy.cc: a 20-byte header,
+    then the strings stunt, stunt_file and config_yaml, each a uint32 length and its bytes,
+    then int64 iterations)."""
+    data = open(path, "rb").read()
+    if data[:8] != b"UMVPOLCY":
+        sys.exit(f"error: {path} is not a policy file (no UMVPOLCY magic)")
+    offset = 20
+    for _ in range(3):
+        (n,) = struct.unpack_from("<I", data, offset)
+        offset += 4 + n
+    return struct.unpack_from("<q", data, offset)[0]
 
 
 def level(line):
@@ -34,9 +51,11 @@ def main():
     for f in ("policy.bin", "config.yaml", "log.jsonl"):
         if not os.path.exists(os.path.join(a.run, f)):
             sys.exit(f"error: {a.run}/{f} is missing: is {a.run} a finished umv train run?")
+    upto = policy_iterations(os.path.join(a.run, "policy.bin"))
     lines = [json.loads(l) for l in open(os.path.join(a.run, "log.jsonl")) if l.strip()]
+    lines = [l for l in lines if l["iteration"] <= upto]
     if not lines:
-        sys.exit(f"error: {a.run}/log.jsonl is empty")
+        sys.exit(f"error: {a.run}/log.jsonl has no iteration up to the policy's {upto}")
     out = os.path.join("policies", a.name)
     os.makedirs(out, exist_ok=True)
 
