@@ -149,8 +149,9 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
       {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
       {"configs/threepointturn_polish.yaml", "policies/threepointturn/stage1"},
-      {"configs/threepointturn_lowlr.yaml", "policies/threepointturn"},
-      {"configs/threepointturn_drive.yaml", "policies/unfinished/threepointturn_drive"},
+      {"configs/threepointturn_lowlr.yaml", "policies/threepointturn/stage2"},
+      {"configs/threepointturn_drive.yaml", "policies/threepointturn/stage3"},
+      {"configs/threepointturn_drive_fall.yaml", "policies/threepointturn"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);

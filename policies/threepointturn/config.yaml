@@ -10,8 +10,8 @@ task:
   episode:
     length_s: 35                         # [s] episode length
     switch_s:
-      min: 2                             # [s] driving time before a stunt is triggered (t_switch), lower end
-      max: 5                             # [s] driving time before a stunt is triggered (t_switch), upper end
+      min: 3                             # [s] driving time before a stunt is triggered (t_switch), lower end
+      max: 7                             # [s] driving time before a stunt is triggered (t_switch), upper end
     stunt_timeout_s: 25                  # [s] a stunt not finished by then fails
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
@@ -56,7 +56,7 @@ task:
     speed_limit: -100                    # [s/m^2] max(v - threshold, 0)^2
     speed_limit_threshold: 1.2           # [m/s] speed penalty starts here
     stunt_speed_limit_threshold: 1       # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
-    termination: 0                       # [-] once on a failure termination
+    termination: -20                     # [-] once on a failure termination
     fork_target_limit: -2                # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
   randomization:
     mass:
@@ -146,5 +146,5 @@ runner:
   threads: 1                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
-  time_budget_s: 3500                    # [s] stop after this wall time, 0 = none
+  time_budget_s: 5400                    # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt
