@@ -101,6 +101,7 @@ task:
     threshold_start: 1                   # [-] key-orientation threshold factor at the start
     length_start: 1                      # [-] fraction of the waypoints kept at the start, all at the end
     assist_torque_start: 0               # [N m] nose-up torque on the base during a sequence at the start, none at the end (ours)
+    assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window

@@ -678,11 +678,15 @@ TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
 
 // The nose's height (the forward axis' z) each step after a trigger on WithSequence(), the
 // assist curriculum at `level`; `entered` is the first step with the sequence tracked.
-std::vector<double> NoseAfterTrigger(double assist, double level, int& entered) {
+// With `flight_only` the assist waits for the wheels to leave the ground; `lift` [m/s] kicks
+// the base upward when the sequence starts.
+std::vector<double> NoseAfterTrigger(double assist, double level, int& entered,
+                                     bool flight_only = false, double lift = 0.0) {
   const LineRideOptions o = Deployment(false);
   TaskConfig c;
   c.curriculum.height_start = 0.6;
   c.curriculum.assist_torque_start = assist;
+  c.curriculum.assist_in_flight_only = flight_only;
   LineRideEnv env(std::make_unique<UmvRobot>(umv::UmvParams{}),
                   std::make_shared<const StuntSpec>(WithSequence()), c, o);
   env.Reset(3);
@@ -694,7 +698,10 @@ std::vector<double> NoseAfterTrigger(double assist, double level, int& entered) 
   std::vector<double> nose;
   entered = -1;
   for (int i = 0; i < 60 && env.mode() == Mode::kStunt; ++i) {
-    if (entered < 0 && env.tracker().in_sequence()) entered = i;
+    if (entered < 0 && env.tracker().in_sequence()) {
+      entered = i;
+      if (lift > 0.0) env.robot().Kick(Vec3(0.0, 0.0, lift));
+    }
     (void)env.Step(drive);
     nose.push_back((env.robot().base().orientation * Vec3::UnitX()).z());
   }
@@ -731,6 +738,23 @@ TEST(LineRideEnvTest, AssistTorquePitchesNoseUpDuringTheSequenceAndFadesWithTheL
   EXPECT_NEAR(up_half / up_full, 0.5, 0.01);
   // none at level 1
   EXPECT_EQ(done, NoseAfterTrigger(0.0, 1.0, e_done));
+}
+
+TEST(LineRideEnvTest, AssistInFlightOnlyWaitsForTheWheelsToLeaveTheGround) {
+  int e_plain = -1, e_ground = -1, e_kick = -1, e_flight = -1;
+  const std::vector<double> plain = NoseAfterTrigger(0.0, 0.6, e_plain);
+  // both wheels stay down after the trigger: the same trajectory bit for bit
+  EXPECT_EQ(NoseAfterTrigger(20.0, 0.6, e_ground, true), plain);
+  // kicked up 2 m/s as the sequence starts (about 0.4 s of flight): nose up against the
+  // same kick without the assist, once the first step has left the ground
+  const std::vector<double> kicked = NoseAfterTrigger(0.0, 0.6, e_kick, false, 2.0);
+  const std::vector<double> flight = NoseAfterTrigger(20.0, 0.6, e_flight, true, 2.0);
+  ASSERT_EQ(e_kick, e_plain);
+  ASSERT_EQ(e_flight, e_plain);
+  const auto k = static_cast<std::size_t>(e_plain);
+  ASSERT_GT(std::min(kicked.size(), flight.size()), k + 6);
+  EXPECT_EQ(flight[k], kicked[k]);  // the step that lifts off is still on the ground
+  EXPECT_GT(flight[k + 6] - kicked[k + 6], 1e-3);
 }
 
 TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {

@@ -112,6 +112,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "threshold_start", &cu.threshold_start, 1.0, 10.0, "-", "key-orientation threshold factor at the start"});
   f.push_back({h + "length_start", &cu.length_start, 0.01, 1.0, "-", "fraction of the waypoints kept at the start, all at the end"});
   f.push_back({h + "assist_torque_start", &cu.assist_torque_start, 0.0, 1e4, "N m", "nose-up torque on the base during a sequence at the start, none at the end (ours)"});
+  f.push_back({h + "assist_in_flight_only", &cu.assist_in_flight_only, 0, 0, "-", "the assist only while no wheel touches the ground (ours)"});
   f.push_back({h + "height_step", &cu.height_step, 0.001, 1.0, "-", "height scale added at each promotion"});
   f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});

@@ -121,6 +121,9 @@ struct CurriculumConfig {
   /// Backward (nose-up) torque on the base while a sequence-based key orientation is being
   /// tracked, at the start; none at level 1 (ours: "training wheels" for the Backflip) [N m].
   double assist_torque_start = 0.0;
+  /// The assist only while no wheel touches the ground (ours): the push-off is the policy's
+  /// own, the assist only adds rotation in flight.
+  bool assist_in_flight_only = false;
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   int window = 200;           ///< triggered stunts per window [-]

@@ -371,7 +371,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     targets[i] = default_targets_[i] + config_.actions.scale[i] * static_cast<double>(a[i]);
   }
   // the assist curriculum: nose up (about the base's -y axis) while a sequence is tracked
-  if (assist_torque_ > 0.0 && mode_ == Mode::kStunt && !baseline_ && tracker_.in_sequence())
+  // (and, with assist_in_flight_only, no wheel was on the ground after the last step)
+  if (assist_torque_ > 0.0 && mode_ == Mode::kStunt && !baseline_ && tracker_.in_sequence() &&
+      (!config_.curriculum.assist_in_flight_only || robot_->Airborne()))
     robot_->SetBaseTorque(-assist_torque_ * (robot_->base().orientation * Vec3::UnitY()));
   else
     robot_->SetBaseTorque(Vec3::Zero());

@@ -1,0 +1,15 @@
+# Backflip, ninth stage: configs/backflip_stage7.yaml from its committed networks
+# (policies/unfinished/backflip/stage7: 3.0% at level 1) with the assist only in flight
+# (curriculum.assist_in_flight_only, ours) and larger at the start: 20, 15, 10, 5 and 0 N m
+# at levels 0.95, 0.9625, 0.975, 0.9875 and 1 (margin and key thresholds widened by up to
+# 1.25 as in stage 7). Evaluating that policy at level 0.975
+# (30 episodes) with the assist of its training everywhere in the sequence gives 47%, the
+# same torque in flight only 51%, 10 N m in flight 74% and 20 N m 94%: the push-off does
+# not lean on the assist, the flight lacks rotation.
+base: backflip_stage7.yaml
+task:
+  curriculum:
+    height_start: 0.95                   # [-]
+    height_step: 0.0125                  # [-]
+    assist_torque_start: 20              # [N m]
+    assist_in_flight_only: true          # [-]
