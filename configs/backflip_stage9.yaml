@@ -13,3 +13,9 @@ task:
     height_step: 0.0125                  # [-]
     assist_torque_start: 20              # [N m]
     assist_in_flight_only: true          # [-]
+#
+# Result (2026-12-17, tenth session; runs/bf9, not committed): from stage 7's networks it
+# passed 0.95, 0.9625 and 0.975 on its first evaluations (89% and 84%), evaluated 24-57% at
+# 0.9875 (5 N m in flight) and was promoted to level 1 after 9.8M steps; there its training
+# success fell to 0% within 4M steps (stopped at 17.5M). umv eval --episodes 100 at level 1:
+# 1 of 100 just after the promotion, 0 of 100 at the stop (the failures turn 264 degrees).

@@ -152,6 +152,7 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/threepointturn_lowlr.yaml", "policies/threepointturn/stage2"},
       {"configs/threepointturn_drive.yaml", "policies/threepointturn/stage3"},
       {"configs/threepointturn_drive_fall.yaml", "policies/threepointturn"},
+      {"configs/threepointturn_scratch.yaml", "policies/unfinished/threepointturn_scratch"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);
