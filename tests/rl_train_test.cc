@@ -148,11 +148,13 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
       {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
       {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
-      {"configs/threepointturn_polish.yaml", "policies/threepointturn/stage1"},
-      {"configs/threepointturn_lowlr.yaml", "policies/threepointturn/stage2"},
-      {"configs/threepointturn_drive.yaml", "policies/threepointturn/stage3"},
-      {"configs/threepointturn_drive_fall.yaml", "policies/threepointturn"},
+      {"configs/threepointturn_polish.yaml", "policies/threepointturn/tenth_attempt/stage1"},
+      {"configs/threepointturn_lowlr.yaml", "policies/threepointturn/tenth_attempt/stage2"},
+      {"configs/threepointturn_drive.yaml", "policies/threepointturn/tenth_attempt/stage3"},
+      {"configs/threepointturn_drive_fall.yaml", "policies/threepointturn/tenth_attempt"},
       {"configs/threepointturn_scratch.yaml", "policies/unfinished/threepointturn_scratch"},
+      {"configs/threepointturn_scratch.yaml", "policies/threepointturn/stage1"},
+      {"configs/threepointturn_polish.yaml", "policies/threepointturn"},
   };
   for (const auto& [file, run] : runs) {
     TrainConfig config = LoadTrainConfig(file);

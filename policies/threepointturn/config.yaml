@@ -10,8 +10,8 @@ task:
   episode:
     length_s: 35                         # [s] episode length
     switch_s:
-      min: 3                             # [s] driving time before a stunt is triggered (t_switch), lower end
-      max: 7                             # [s] driving time before a stunt is triggered (t_switch), upper end
+      min: 2                             # [s] driving time before a stunt is triggered (t_switch), lower end
+      max: 5                             # [s] driving time before a stunt is triggered (t_switch), upper end
     stunt_timeout_s: 25                  # [s] a stunt not finished by then fails
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
@@ -56,7 +56,7 @@ task:
     speed_limit: -100                    # [s/m^2] max(v - threshold, 0)^2
     speed_limit_threshold: 1.2           # [m/s] speed penalty starts here
     stunt_speed_limit_threshold: 1       # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
-    termination: -20                     # [-] once on a failure termination
+    termination: 0                       # [-] once on a failure termination
     fork_target_limit: -2                # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
   randomization:
     mass:
@@ -101,6 +101,7 @@ task:
     threshold_start: 1                   # [-] key-orientation threshold factor at the start
     length_start: 1                      # [-] fraction of the waypoints kept at the start, all at the end
     assist_torque_start: 0               # [N m] nose-up torque on the base during a sequence at the start, none at the end (ours)
+    assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
     height_step: 0.025                   # [-] height scale added at each promotion
     promote_at: 0.5                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window
@@ -121,7 +122,7 @@ ppo:
   lambda: 0.95                           # [-] GAE lambda
   value_coef: 1                          # [-] value loss weight
   entropy_coef: 0                        # [-] entropy bonus weight
-  learning_rate: 3e-05                   # [-] initial learning rate
+  learning_rate: 1e-04                   # [-] initial learning rate
   schedule: "fixed"                      # [-] adaptive (from the KL) or fixed
   desired_kl: 0.01                       # [-] target KL of the adaptive schedule
   lr_factor: 1.5                         # [-] adaptive schedule step
@@ -143,8 +144,8 @@ wasabi:
 runner:
   num_envs: 1024                         # [-] parallel environments
   iterations: 100000                     # [-] iterations of the run
-  threads: 1                             # [-] worker threads
+  threads: 2                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
-  time_budget_s: 5400                    # [s] stop after this wall time, 0 = none
+  time_budget_s: 2400                    # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt

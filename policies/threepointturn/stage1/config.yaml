@@ -22,7 +22,7 @@ task:
   commands:
     speed:
       min: -0.8                          # [m/s] forward speed command, lower end
-      max: 2                             # [m/s] forward speed command, upper end
+      max: 0.5                           # [m/s] forward speed command, upper end
     speed_interval:
       min: 2                             # [s] speed command resampling interval, lower end
       max: 15                            # [s] speed command resampling interval, upper end
@@ -96,12 +96,13 @@ task:
   observations:
     heading: true                        # [-] actor also sees sin, cos of its heading in the trigger frame (ours)
   curriculum:
-    height_start: 1                      # [-] guideline height scale at the start, 1 = no curriculum
+    height_start: 0.4                    # [-] guideline height scale at the start, 1 = no curriculum
     margin_start: 1                      # [-] margin factor at the start, back to 1 at the end
-    threshold_start: 1                   # [-] key-orientation threshold factor at the start
-    length_start: 1                      # [-] fraction of the waypoints kept at the start, all at the end
+    threshold_start: 2                   # [-] key-orientation threshold factor at the start
+    length_start: 0.4                    # [-] fraction of the waypoints kept at the start, all at the end
     assist_torque_start: 0               # [N m] nose-up torque on the base during a sequence at the start, none at the end (ours)
-    height_step: 0.025                   # [-] height scale added at each promotion
+    assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
+    height_step: 0.05                    # [-] height scale added at each promotion
     promote_at: 0.5                      # [-] success rate over a window that promotes
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 60                    # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
@@ -121,8 +122,8 @@ ppo:
   lambda: 0.95                           # [-] GAE lambda
   value_coef: 1                          # [-] value loss weight
   entropy_coef: 0                        # [-] entropy bonus weight
-  learning_rate: 1e-04                   # [-] initial learning rate
-  schedule: "fixed"                      # [-] adaptive (from the KL) or fixed
+  learning_rate: 0.001                   # [-] initial learning rate
+  schedule: "adaptive"                   # [-] adaptive (from the KL) or fixed
   desired_kl: 0.01                       # [-] target KL of the adaptive schedule
   lr_factor: 1.5                         # [-] adaptive schedule step
   lr_min: 1e-05                          # [-] adaptive schedule lower bound
@@ -141,10 +142,10 @@ wasabi:
   batch: 1024                            # [-] baseline: policy transitions per critic step, at most
 
 runner:
-  num_envs: 1024                         # [-] parallel environments
+  num_envs: 256                          # [-] parallel environments
   iterations: 100000                     # [-] iterations of the run
-  threads: 1                             # [-] worker threads
+  threads: 2                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
-  time_budget_s: 7200                    # [s] stop after this wall time, 0 = none
+  time_budget_s: 6000                    # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt
