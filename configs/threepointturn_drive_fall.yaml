@@ -1,4 +1,5 @@
-# ThreePointTurn, stage 4, the shipped policy (policies/threepointturn): stage 3
+# ThreePointTurn, tenth attempt, stage 4 (policies/threepointturn/tenth_attempt, shipped until
+# the eleventh attempt): stage 3
 # (configs/threepointturn_drive.yaml) still fell in 4 of 50 driving tests (`umv eval
 # --driving`), and stage 2 in 8, mostly on the 2 m/s, -1.5 rad/s sharp turn, where a fall had
 # cost nothing but the rewards after it. Here every failure termination (a fall, a missed

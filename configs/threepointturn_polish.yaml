@@ -6,7 +6,9 @@
 # 92.7% and DriftTurn from 74% to 89.8%), and with configs/train.yaml's speed commands up to
 # 2 m/s between the stunts: the eighth attempt's commands stopped at 0.5 m/s, and 9 of its 10
 # driving-test falls were on the 2 m/s leg. Result (policies/unfinished/threepointturn_polish,
-# 103.2M steps): 81.2% of the full stunt and no fall in the 10 driving tests.
+# 103.2M steps): 81.2% of the full stunt and no fall in the 10 driving tests. Also stage 2 of
+# the shipped policy (policies/threepointturn, from configs/threepointturn_scratch.yaml's
+# run, on stunts/threepointturn_k_apart_tight.yaml): 96.9% after 22.1M steps.
 base: threepointturn_k9.yaml
 task:
   curriculum:
