@@ -27,7 +27,8 @@ struct TrajoptOptions {
 
 // the two-mass model of the UMV: bike (frame, fork, wheels) and boing (both links), their
 // masses and centres of mass at the nominal pose, the pitch inertia the two points leave out,
-// and the range of their distance h over the boing joints' ranges
+// the range of their distance h over the boing joints' ranges, and the limits of the couple
+// on the ground (the lower-body joint's torque) and of the traction (the rear wheel's motor)
 void ModelFromUmv(const umv::UmvParams& params, trajopt::BackflipProblem& p) {
   umv::UmvSim sim(params);
   const auto& w = sim.world();
@@ -79,6 +80,8 @@ void ModelFromUmv(const umv::UmvParams& params, trajopt::BackflipProblem& p) {
   model.inertia = iyy - m1 * m2 / (m1 + m2) * h * h;
   model.wheelbase = params.geometry.wheelbase;
   model.lower_height = lower.z();
+  model.tau_max = a.lower_body.torque_limit;  // the boing joint on the frame carries the couple
+  model.rw_max = a.rear_wheel.torque_limit / params.geometry.wheel_radius;
   p.h_start = h;
 }
 
@@ -88,9 +91,9 @@ void RunTrajopt(const TrajoptOptions& o) {
   if (!o.config.empty()) trajopt::LoadBackflipProblem(o.config, p);  // validates with the file's name
   const auto& m = p.model;
   fmt::print("two-mass model: bike {:.2f} kg at {:.3f} m, boing {:.2f} kg, h {:.3f} m at the start "
-             "(range [{:.3f}, {:.3f}]), own inertia {:.3f} kg m^2; start {:.2f} m/s, rotation {:.0f} deg, "
-             "{} + {} intervals\n",
-             m.m_lower, m.lower_height, m.m_upper, p.h_start, m.h_min, m.h_max, m.inertia,
+             "(range [{:.3f}, {:.3f}]), own inertia {:.3f} kg m^2, couple up to {:.0f} N m, traction up to "
+             "{:.0f} N; start {:.2f} m/s, rotation {:.0f} deg, {} + {} intervals\n",
+             m.m_lower, m.lower_height, m.m_upper, p.h_start, m.h_min, m.h_max, m.inertia, m.tau_max, m.rw_max,
              p.speed, p.rotation_deg, p.contact_intervals, p.flight_intervals);
   const trajopt::BackflipSolution s = trajopt::SolveBackflip(p);
   fmt::print("IPOPT: {} after {} iterations, objective {:.4g}, largest constraint violation {:.2e}\n",

@@ -137,12 +137,19 @@ TEST(TrajoptTest, SolvedBackflipMeetsEveryConstraint) {
     if (k <= p.contact_intervals) EXPECT_NEAR(LowerHeight(m, st), m.lower_height, 1e-6) << k;
     else EXPECT_GE(LowerHeight(m, st), m.lower_height - 1e-6) << k;
   }
+  double tau_peak = 0.0, rw_peak = 0.0;
   for (int k = 0; k < p.contact_intervals; ++k) {
     const Control& u = s.controls[static_cast<std::size_t>(k)];
     EXPECT_GE(u[kFz], -1e-9);
     EXPECT_LE(std::abs(u[kRw]), m.friction * u[kFz] + 1e-6);
     EXPECT_LE(std::abs(u[kTau]), 0.5 * m.wheelbase * u[kFz] + 1e-6);
+    tau_peak = std::max(tau_peak, std::abs(u[kTau]));
+    rw_peak = std::max(rw_peak, std::abs(u[kRw]));
   }
+  // the boing joint's torque and the rear motor's traction limit the push-off; the torque binds
+  EXPECT_LE(tau_peak, m.tau_max + 1e-6);
+  EXPECT_LE(rw_peak, m.rw_max + 1e-6);
+  EXPECT_GT(tau_peak, 0.99 * m.tau_max);
   // angular momentum is constant over the flight (trapezoidal, so to the grid's accuracy)
   const double L_lift = AngularMomentum(m, s.states[static_cast<std::size_t>(p.contact_intervals)]);
   EXPECT_GT(L_lift, 1.0);
@@ -188,6 +195,8 @@ TEST(TrajoptTest, CommandWritesAGuidelineTheStuntFormatAccepts) {
                             " --plot " + svg);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("Solve_Succeeded"), std::string::npos) << r.out;
+  // the limits come from the UMV's parameters: lower-body joint 150 N m, rear wheel 20 N m / 0.2 m
+  EXPECT_NE(r.out.find("couple up to 150 N m, traction up to 100 N"), std::string::npos) << r.out;
   std::ofstream(dir / "flip.yaml") << "name: Flip\nguideline:\n  type: points\n  file: flip.csv\n"
                                       "waypoints: 16\nmargin: 0.3\n";
   r = umv_test::RunUmv("guideline check " + (dir / "flip.yaml").string());

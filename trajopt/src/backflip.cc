@@ -183,6 +183,8 @@ common::Fields BackflipFields(BackflipProblem& p) {
   f.push_back({"model.h_max", &m.h_max, 1e-3, 10.0, "m", "longest joint length"});
   f.push_back({"model.hd_max", &m.hd_max, 1e-3, 100.0, "m/s", "joint speed limit"});
   f.push_back({"model.hdd_max", &m.hdd_max, 1e-3, 1e4, "m/s^2", "joint acceleration limit"});
+  f.push_back({"model.tau_max", &m.tau_max, 0.0, 1e5, "N m", "pitch torque limit on the ground"});
+  f.push_back({"model.rw_max", &m.rw_max, 0.0, 1e5, "N", "traction limit (the rear wheel's motor)"});
   f.push_back({"contact_intervals", &p.contact_intervals, 2, 1000, "-", "collocation intervals on the ground"});
   f.push_back({"flight_intervals", &p.flight_intervals, 2, 1000, "-", "collocation intervals in the air"});
   f.push_back({"speed", &p.speed, 0.0, 20.0, "m/s", "forward speed at the start"});
@@ -286,6 +288,8 @@ void BackflipNlp::Bounds(std::vector<double>& lo, std::vector<double>& hi, std::
     lo[u + kHdd] = -m.hdd_max, hi[u + kHdd] = m.hdd_max;
     if (k < nc_) {
       lo[u + kFz] = 0.0;
+      lo[u + kTau] = -m.tau_max, hi[u + kTau] = m.tau_max;
+      lo[u + kRw] = -m.rw_max, hi[u + kRw] = m.rw_max;
     } else {  // flight: no contact force or torque
       for (int j : {kTau, kRw, kFz}) lo[u + static_cast<std::size_t>(j)] = hi[u + static_cast<std::size_t>(j)] = 0.0;
     }

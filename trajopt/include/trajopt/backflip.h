@@ -3,8 +3,9 @@
 // pitch phi, in the sagittal plane. State [x, z, xd, zd, phi, phid, h, hd] (centre of mass,
 // pitch positive nose up = backward rotation, joint length), control [hdd, tau, r_w] and,
 // on the ground, the normal reaction f_z. Two phases with free durations: ground contact
-// (the bike's mass at wheel height; traction r_w within the friction cone, a pitch torque
-// tau within what the wheelbase can carry) and flight (no external force but gravity), from
+// (the bike's mass at wheel height; traction r_w within the friction cone and the rear
+// motor's limit, a pitch torque tau within what the wheelbase can carry and the boing's joint
+// torque limit) and flight (no external force but gravity), from
 // standing upright at a forward speed to landing after a full backward rotation. Direct
 // collocation (trapezoidal), analytic first derivatives, solved by IPOPT.
 #pragma once
@@ -34,6 +35,10 @@ struct TwoMassModel {
   double h_min = 0.2, h_max = 0.7;  ///< joint length range [m]
   double hd_max = 4.0;        ///< joint speed limit [m/s]
   double hdd_max = 60.0;      ///< joint acceleration limit [m/s^2]
+  /// On the ground the couple tau of the wheels' normal forces acts on the bike, which the
+  /// model gives no inertia, so the boing's joint must carry it: its torque limit [N m].
+  double tau_max = 150.0;
+  double rw_max = 100.0;      ///< traction limit: the rear wheel motor's torque over its radius [N]
   double total() const { return m_lower + m_upper; }
 };
 
