@@ -145,6 +145,7 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
       {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
       {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
+      {"configs/backflip_stage9.yaml", "policies/unfinished/backflip/lower_body_200"},
       {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
       {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
       {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},

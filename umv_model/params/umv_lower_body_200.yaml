@@ -1,0 +1,8 @@
+# An experiment, not the UMV: umv_model/params/umv.yaml with the lower-body (boing) joint's
+# motor torque limit raised from 150 to 200 N m. The Backflip pushes off with that joint at
+# its torque limit; policies/unfinished/backflip/lower_body_200/ was trained and evaluated
+# with this file (umv train / umv eval --params umv_model/params/umv_lower_body_200.yaml).
+# Keys left out keep umv.yaml's defaults.
+actuators:
+  lower_body:
+    torque_limit: 200                    # [N m] lower-body joint: motor torque limit
