@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 #include <linux/joystick.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -93,6 +94,13 @@ std::optional<std::string> FindGamepad(const std::string& option) {
     if (std::filesystem::exists(p)) return p;
   }
   return std::nullopt;
+}
+
+// the terminal's width in columns (80 when it does not say)
+std::size_t TerminalColumns() {
+  winsize w{};
+  if (ioctl(STDOUT_FILENO, TIOCGWINSZ, &w) == 0 && w.ws_col > 1) return w.ws_col;
+  return 80;
 }
 
 void RunDrive(const DriveOptions& o) {
@@ -217,12 +225,14 @@ void RunDrive(const DriveOptions& o) {
                                  ? fmt::format("{} wp {}/{}", s->active_stunt(),
                                                s->waypoint_index(), s->waypoint_total())
                                  : "driving";
-    fmt::print(
-        "\r\033[Kt {:7.2f} s  cmd v {:+.1f} w {:+.1f} rho {:.2f} | v {:+.2f} z {:.2f} {} | {} {}",
-        s ? s->sim_time() : 0.0, speed, yaw, rho,
-        s ? std::hypot(s->linear_velocity()[0], s->linear_velocity()[1]) : 0.0,
-        s ? s->position()[2] : 0.0, mode, last_result,
-        last_note.empty() ? "" : "| " + last_note.substr(0, 60));
+    const std::string line = fmt::format(
+        "t {:7.2f} s  cmd v {:+.1f} w {:+.1f} rho {:.2f} | v {:+.2f} w {:+.2f} z {:.2f} {} | {} {}",
+        s ? s->sim_time() : 0.0, speed, yaw, rho, s ? service::ForwardSpeed(*s) : 0.0,
+        s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0, mode, last_result,
+        last_note.empty() ? "" : "| " + last_note);
+    // one line redrawn in place: cut to the terminal's width (a longer one would wrap and
+    // scroll a new line at every redraw)
+    fmt::print("\r\033[K{}", line.substr(0, TerminalColumns() - 1));
     std::fflush(stdout);
   }
   client.SendDrive(0.0, 0.0, rho, rho);  // leave the robot standing

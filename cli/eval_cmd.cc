@@ -26,12 +26,14 @@ void PrintDriving(const EvalOptions& o, const rl::DrivingEvalResult& r) {
              "{:.3f} m/s, yaw rate {:.3f} rad/s, boing {:.3f} rad\n",
              rl::kDrivingSettleS, r.mean_speed_error, r.mean_yaw_rate_error,
              r.mean_posture_error);
-  fmt::print("  {:<24} {:>7} {:>7} {:>7} {:>9} {:>10} {:>9} {:>6}\n", "leg", "v_cmd", "v_mean",
-             "w_cmd", "v_err", "w_err", "rho_err", "falls");
+  fmt::print("  rear-wheel gain (actor's wheel target per m/s of speed command, 1 = direct): "
+             "{:.2f}\n", r.rear_wheel_gain);
+  fmt::print("  {:<24} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>5}\n", "leg", "v_cmd",
+             "v_mean", "v_err", "w_cmd", "w_mean", "w_err", "rho_err", "gain", "falls");
   for (const rl::DrivingLegResult& l : r.legs)
-    fmt::print("  {:<24} {:>7.2f} {:>7.2f} {:>7.2f} {:>9.3f} {:>10.3f} {:>9.3f} {:>6}\n", l.leg.name,
-               l.leg.speed, l.mean_speed, l.leg.yaw_rate, l.speed_error, l.yaw_rate_error,
-               l.posture_error, l.falls);
+    fmt::print("  {:<24} {:>7.2f} {:>7.2f} {:>7.3f} {:>7.2f} {:>7.2f} {:>7.3f} {:>7.3f} {:>6.2f} {:>5}\n",
+               l.leg.name, l.leg.speed, l.mean_speed, l.speed_error, l.leg.yaw_rate,
+               l.mean_yaw_rate, l.yaw_rate_error, l.posture_error, l.rear_wheel_gain, l.falls);
 }
 
 void RunEval(const EvalOptions& o) {

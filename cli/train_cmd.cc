@@ -127,11 +127,13 @@ void RunTrain(const TrainOptions& o) {
       rate = rate == 0.0 ? it.steps_per_s : 0.9 * rate + 0.1 * it.steps_per_s;
       const double remaining = static_cast<double>(r.iterations - it.iteration) *
                                config.ppo.steps_per_env * r.num_envs / rate;
-      fmt::print("{}it {}/{} | {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | stunt "
-                 "{:.0f}% ({}/{}){} | lr {:.1e}{}",
-                 tty ? "\r" : "", it.iteration, r.iterations, it.steps_per_s / 1e3,
-                 Duration(remaining), it.mean_return, it.mean_length,
-                 100.0 * it.stunt_success_rate, it.stunts_succeeded, it.stunts_triggered,
+      fmt::print("{}it {}/{} {}| {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | v err "
+                 "{:.2f} w err {:.2f} | stunt {:.0f}% ({}/{}){} | lr {:.1e}{}",
+                 tty ? "\r" : "", it.iteration, r.iterations,
+                 it.driving_phase ? "driving phase " : "", it.steps_per_s / 1e3,
+                 Duration(remaining), it.mean_return, it.mean_length, it.speed_error,
+                 it.yaw_rate_error, 100.0 * it.stunt_success_rate, it.stunts_succeeded,
+                 it.stunts_triggered,
                  (it.curriculum_level < 1.0 ? fmt::format(" | level {:.4g}", it.curriculum_level)
                                              : std::string()) +
                      (it.curriculum_eval ? fmt::format(" | eval {:.0f}%", 100.0 * *it.curriculum_eval)

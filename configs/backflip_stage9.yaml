@@ -19,7 +19,7 @@ task:
 # 0.9875 (5 N m in flight) and was promoted to level 1 after 9.8M steps; there its training
 # success fell to 0% within 4M steps (stopped at 17.5M). umv eval --episodes 100 at level 1:
 # 1 of 100 just after the promotion, 0 of 100 at the stop (the failures turn 264 degrees).
-# With the lower-body joint's torque limit at 200 N m (2026-12-18, eleventh session; --params
-# umv_model/params/umv_lower_body_200.yaml; policies/unfinished/backflip/lower_body_200): level
+# With the lower-body joint's torque limit at 200 N m (2026-12-18, eleventh session; then a
+# parameter file, now the UMV's own limit; policies/unfinished/backflip/lower_body_200): level
 # 1 after about 2.5M steps, training success there 19% rising to 57-63% after 202M steps;
 # umv eval at level 1 with that file 61.4% (113 of 184). At 175 N m: 9.5% after 9.4M steps.

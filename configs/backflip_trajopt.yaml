@@ -2,7 +2,7 @@
 # guideline by trajectory optimization of the two-mass model. Keys left out keep the
 # built-in values; the model's masses, centre-of-mass height, inertia, wheelbase, joint
 # length range and its limits on the ground (model.tau_max, the couple of the wheels'
-# normal forces, within the lower-body joint's torque limit: 150 N m; model.rw_max, the
+# normal forces, within the lower-body joint's torque limit: 200 N m; model.rw_max, the
 # traction, within the rear motor's torque over the wheel radius: 100 N) come from the UMV
 # parameters (umv_model/params/umv.yaml, or --params) unless set here under `model:`.
 # With those limits the flip is at the edge (2026-12-18): hdd_max 40 or 30 finds no solution

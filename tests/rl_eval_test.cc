@@ -67,44 +67,52 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
   EXPECT_LT(a.success_rate, 0.5);
 }
 
+// A hand-made policy that stands still when told to stand and, told to ride, rides at 1 m/s
+// on full left lock: ELU(v_cmd) through one hidden unit to the fork (1.2, a 0.6 rad target)
+// and the rear wheel (0.5, 5 rad/s). The normalizer is the identity (mean 0, variance 1).
+Policy FullLockRider() {
+  Policy p;
+  p.actor = Mlp({Obs::kSize, 1, 4});
+  for (float& w : p.actor.params()) w = 0.0f;
+  p.actor.weight(0)(0, Obs::kSpeedCmd) = 1.0f;
+  p.actor.weight(1)(2, 0) = 1.2f;
+  p.actor.weight(1)(3, 0) = 0.5f;
+  p.normalizer = Normalizer(Obs::kSize);
+  p.normalizer.Set(Eigen::VectorXd::Zero(Obs::kSize),
+                   Eigen::VectorXd::Constant(Obs::kSize, 1.0 - Normalizer::kEps), 1.0);
+  p.log_std = VecF::Zero(4);
+  return p;
+}
+
 // The driving test's falls, by leg: an episode ends in the leg it fell in, so that leg
-// counts it and the legs after it have none of its steps. The K-turn's third stage
-// (policies/unfinished/threepointturn_k) falls in about half its tests, not in the first leg.
+// counts it and the legs after it have none of its steps. The full-lock rider stands through
+// two 2 s legs (the first push comes after 5 s), then falls riding on full lock in the third.
 TEST(EvaluationTest, DrivingTestCountsEachFallInTheLegItHappenedIn) {
-  const std::string path = "policies/unfinished/threepointturn_k/policy.bin";
-  const Policy policy = LoadPolicy(path);
-  const StuntSpec stunt = LoadStunt("stunts/threepointturn_k.yaml");
-  const TaskConfig task = PolicyTask(policy, path);
-  const std::vector<DrivingLeg> sequence = DefaultDrivingSequence();
+  const Policy policy = FullLockRider();
+  const StuntSpec stunt = LoadStunt("stunts/minihop.yaml");
+  const TaskConfig task;
+  const std::vector<DrivingLeg> sequence = {{"stand", 2.0, 0.0, 0.0, {0.5, 0.5}},
+                                            {"stand on", 2.0, 0.0, 0.0, {0.5, 0.5}},
+                                            {"ride on full lock", 20.0, 1.0, 0.0, {0.5, 0.5}},
+                                            {"never reached", 5.0, 1.0, 0.0, {0.5, 0.5}}};
   EvalConfig c;
   c.episodes = 1;
   c.threads = 1;
-  int falling = 0;
-  for (std::uint64_t seed = 1000; seed < 1010; ++seed) {
+  for (std::uint64_t seed = 1000; seed < 1005; ++seed) {
     c.seed = seed;
     const DrivingEvalResult r = EvaluateDriving(policy, stunt, task, umv::UmvParams{}, c, sequence);
     ASSERT_EQ(r.legs.size(), sequence.size());
-    int by_leg = 0;
-    std::size_t fell_in = sequence.size();
-    for (std::size_t l = 0; l < r.legs.size(); ++l) {
-      EXPECT_GE(r.legs[l].falls, 0);
-      if (r.legs[l].falls > 0 && fell_in == sequence.size()) fell_in = l;
-      by_leg += r.legs[l].falls;
-    }
-    EXPECT_EQ(by_leg, r.falls) << seed;
-    ASSERT_LE(r.falls, 1);
-    if (r.falls == 0) continue;
-    ++falling;
-    EXPECT_GT(fell_in, 0u) << seed;  // it rides the first leg
-    // nothing was measured after the fall: errors and mean speed stay at their zeros
-    for (std::size_t l = fell_in + 1; l < r.legs.size(); ++l) {
-      EXPECT_EQ(r.legs[l].speed_error, 0.0) << seed << " leg " << l;
-      EXPECT_EQ(r.legs[l].mean_speed, 0.0) << seed << " leg " << l;
-    }
-    EXPECT_GT(r.legs[fell_in - 1].speed_error, 0.0) << seed;
+    EXPECT_EQ(r.falls, 1) << seed;
+    EXPECT_EQ(r.legs[0].falls + r.legs[1].falls + r.legs[3].falls, 0) << seed;
+    EXPECT_EQ(r.legs[2].falls, 1) << seed;
+    // the leg before the fall was measured; nothing after it
+    EXPECT_GT(r.legs[1].speed_error, 0.0) << seed;
+    EXPECT_EQ(r.legs[3].speed_error, 0.0) << seed;
+    EXPECT_EQ(r.legs[3].mean_speed, 0.0) << seed;
+    // the rear-wheel gain at v_cmd 0, by hand: (ELU(0.5) - ELU(-0.5)) / 1 m/s x 0.5 x 10 rad/s
+    // x 0.2 m = 0.5 + 1 - exp(-0.5) on every step, whatever the state
+    EXPECT_NEAR(r.legs[1].rear_wheel_gain, 1.5 - std::exp(-0.5), 1e-5) << seed;
   }
-  EXPECT_GT(falling, 0);
-  EXPECT_LT(falling, 10);
 }
 
 TEST(EvaluationCliTest, WritesTheJsonAndRefusesBadInput) {

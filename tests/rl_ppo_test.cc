@@ -447,6 +447,82 @@ TEST(PpoLossTest, AllTermsTogetherMatchFiniteDifferences) {
   EXPECT_GT(g.critic.max_fd, 1e-2);
 }
 
+// The symmetry loss (ppo.symmetry_coef, ours): c mean_j w_j |mu(s'_j) - S mu(s_j)|^2 over the
+// mirrored observations; its value by hand and its gradient through both actor passes by
+// finite differences, with some samples gated out (weight 0).
+TEST(PpoLossTest, SymmetryLossByHandAndItsGradientMatchesFiniteDifferences) {
+  PpoConfig c = TinyConfig();
+  c.value_coef = 0.0;
+  c.entropy_coef = 0.0;
+  c.symmetry_coef = 0.8;
+  Ppo ppo(4, kObs, kPriv, kAct, c, 1, 1);
+  MirrorSymmetry sym;
+  sym.obs_sign.assign(kObs, 1.0f);
+  sym.obs_sign[1] = -1.0f;
+  sym.action_sign = {1.0f, -1.0f, 1.0f};
+  ppo.SetSymmetry(sym);
+  RandomizeModel(ppo, 61);
+  MiniBatch batch = MakeBatch(ppo, 62, false);  // no advantages: the surrogate is 0
+  batch.mirror_obs = batch.obs;
+  batch.mirror_obs.row(1) *= -1.0f;
+  batch.mirror_weight = VecF::Ones(kBatch);
+  for (int j = 0; j < kBatch; j += 3) batch.mirror_weight(j) = 0.0f;
+  MatF mean, mirror_mean;
+  ppo.model().actor.Forward(batch.obs, mean);
+  ppo.model().actor.Forward(batch.mirror_obs, mirror_mean);
+  double by_hand = 0.0;
+  for (int j = 0; j < kBatch; ++j)
+    for (int k = 0; k < kAct; ++k) {
+      const double d = mirror_mean(k, j) - sym.action_sign[static_cast<std::size_t>(k)] * mean(k, j);
+      by_hand += batch.mirror_weight(j) * d * d / kBatch;
+    }
+  const PpoLoss loss = ppo.EvaluateLoss(batch);
+  EXPECT_NEAR(loss.symmetry, by_hand, 1e-5 * by_hand);
+  EXPECT_NEAR(loss.total, 0.8 * by_hand, 1e-5 * by_hand);
+  EXPECT_GT(by_hand, 1e-2);  // the random actor is far from symmetric
+  const LossChecks g = CheckLossGradients(ppo, batch, "symmetry");
+  EXPECT_GT(g.actor.max_fd, 1e-2);
+  EXPECT_EQ(MaxAbs(loss.critic_grad), 0.0);
+}
+
+// The mirrored observations Gather builds are those of the raw observations, normalized by
+// the same normalizer: x'_n = S x_n + (S - 1) mean / sd; the gate keeps driving samples only.
+TEST(PpoUpdateTest, GatherMirrorsRawObservationsThroughTheNormalizer) {
+  PpoConfig c = TinyConfig();
+  c.normalize_observations = true;
+  c.symmetry_coef = 1.0;
+  c.steps_per_env = 1;
+  constexpr int kEnvs = 4;
+  Ppo ppo(kEnvs, kObs, kPriv, kAct, c, 1, 1);
+  MirrorSymmetry sym;
+  sym.obs_sign.assign(kObs, 1.0f);
+  sym.obs_sign[2] = -1.0f;
+  sym.action_sign.assign(kAct, 1.0f);
+  sym.gate = 0;  // entry 0 is the mode: below 0.5 is symmetric
+  ppo.SetSymmetry(sym);
+  Rng rng(71);
+  std::vector<float> obs(kEnvs * kObs), priv(kEnvs * kPriv), act(kEnvs * kAct);
+  for (float& v : obs) v = static_cast<float>(rng.Uniform(-2.0, 3.0));
+  for (float& v : priv) v = static_cast<float>(rng.Uniform(-1.0, 1.0));
+  obs[0 * kObs] = 0.0f;  // envs 0 and 2 drive, 1 and 3 do a stunt
+  obs[1 * kObs] = 1.0f;
+  obs[2 * kObs] = 0.0f;
+  obs[3 * kObs] = 1.0f;
+  ppo.Act(obs, priv, act);
+  const Normalizer& norm = ppo.model().actor_normalizer;
+  const std::vector<int> all = {0, 1, 2, 3};
+  const MiniBatch b = ppo.Gather(all);
+  ASSERT_EQ(b.mirror_obs.cols(), kEnvs);
+  for (int n = 0; n < kEnvs; ++n) {
+    EXPECT_EQ(b.mirror_weight(n), n % 2 == 0 ? 1.0f : 0.0f);
+    for (int i = 0; i < kObs; ++i) {
+      const double raw = obs[static_cast<std::size_t>(n * kObs + i)] * (i == 2 ? -1.0 : 1.0);
+      const double expected = (raw - norm.mean()(i)) / std::sqrt(norm.var()(i) + Normalizer::kEps);
+      EXPECT_NEAR(b.mirror_obs(i, n), expected, 1e-4) << n << " " << i;
+    }
+  }
+}
+
 // The loss and its gradients are the same bits on every call, whatever the heap looks like
 // (EvaluateLoss allocates its gradient vectors afresh each time).
 TEST(PpoLossTest, EvaluateLossIsBitReproducible) {

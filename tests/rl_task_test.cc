@@ -3,6 +3,7 @@
 // randomization ranges, and thread-count-independent vectorized stepping.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -407,6 +408,96 @@ TEST(LineRideEnvTest, SpeedErrorPullsTowardTheCommandAtAnyDistance) {
   }
 }
 
+// rewards.yaw_rate_tracking_sigma and rewards.yaw_rate_error (ours): the yaw-rate kernel's
+// width and a linear pull, like the speed's
+TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
+  for (const double sigma : {1.0, 0.5}) {
+    TaskConfig c;
+    c.rewards.yaw_rate_tracking_sigma = sigma;
+    c.rewards.yaw_rate_error = -2.0;
+    LineRideOptions o;
+    o.randomize = false;
+    o.auto_commands = false;
+    o.auto_trigger = false;
+    auto env = MakeEnv(o, c);
+    env->Reset(3);
+    env->SetCommand(DrivingCommand{1.0, -1.2, {0.5, 0.5}});
+    (void)env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f});
+    const double dw = env->last_tracking().yaw_rate_error;
+    ASSERT_GT(dw, 1.0);  // it rides straight
+    EXPECT_NEAR(env->last_terms()[kYawRateTrackingTerm],
+                3.0 * std::exp(-dw * dw / (sigma * sigma)) * kDt, 1e-12) << sigma;
+    EXPECT_NEAR(env->last_terms()[kYawRateErrorTerm], -2.0 * dw * kDt, 1e-12);
+  }
+}
+
+// commands.standing_share (ours): that share of the speed commands are track-stands (speed
+// and yaw rate 0); the rest stay uniform
+TEST(LineRideEnvTest, StandingShareAsksForTrackStandsWithNoTurning) {
+  TaskConfig c;
+  c.commands.standing_share = 0.3;
+  c.commands.speed_interval = {0.02, 0.02};  // a new speed command every step
+  LineRideOptions o;
+  o.randomize = false;
+  o.auto_trigger = false;
+  auto env = MakeEnv(o, c);
+  env->Reset(11);
+  int standing = 0, n = 0;
+  for (; n < 2000; ++n) {
+    if (env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f}).done()) env->Reset(11 + n);
+    if (env->command().speed == 0.0) {
+      ++standing;
+      EXPECT_EQ(env->command().yaw_rate, 0.0);
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(standing) / n, 0.3, 0.04);
+}
+
+// The task is left-right symmetric in driving mode: two UMVs given mirrored yaw-rate commands
+// and mirrored actions (a lean-steering controller on the first one's observation) see
+// mirrored observations (LineRidesMirror) and earn the same reward, term by term, over 4 s.
+TEST(LineRideEnvTest, MirroredCommandsAndActionsGiveMirroredObservationsAndEqualRewards) {
+  LineRideOptions o;
+  o.randomize = false;
+  o.auto_commands = false;
+  o.auto_trigger = false;
+  TaskConfig c;
+  c.episode.initial_speed = {1.5, 1.5};
+  auto a = MakeEnv(o, c), b = MakeEnv(o, c);
+  a->Reset(5);
+  b->Reset(5);  // the same start heading: the ride does not depend on it
+  a->SetCommand(DrivingCommand{1.5, 0.8, {0.4, 0.6}});
+  b->SetCommand(DrivingCommand{1.5, -0.8, {0.4, 0.6}});
+  const MirrorSymmetry m = LineRidesMirror(false, false);
+  std::vector<float> oa(Obs::kSize), ob(Obs::kSize), mirrored(Obs::kSize), pa(PrivilegedObs::kSize),
+      pb(PrivilegedObs::kSize);
+  double largest_obs = 0.0, largest_reward = 0.0, yaw = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    a->Observe(oa, pa);
+    b->Observe(ob, pb);
+    m.MirrorObs(oa, mirrored);
+    for (int k = 0; k < Obs::kSize; ++k)
+      largest_obs = std::max(largest_obs, static_cast<double>(std::abs(mirrored[k] - ob[k])));
+    // steer into the lean toward the lean of the commanded turn (roll = -gravity_y)
+    const double roll = -oa[Obs::kGravity + 1], roll_rate = oa[Obs::kAngVel];
+    const double lean = -std::atan(1.5 * 0.8 / 9.81);
+    const float fork = static_cast<float>(
+        std::clamp((-5.0 * (roll - lean) - 0.5 * roll_rate + 0.8 * 0.8 / 1.5) / 0.5, -1.2, 1.2));
+    const std::vector<float> act = {0.2f * std::sin(0.1f * i), -0.1f, fork, 0.75f};
+    std::vector<float> act_m = act;
+    for (std::size_t k = 0; k < act.size(); ++k) act_m[k] *= m.action_sign[k];
+    const EnvStep sa = a->Step(act), sb = b->Step(act_m);
+    ASSERT_FALSE(sa.done() || sb.done()) << "step " << i;
+    largest_reward = std::max(largest_reward, static_cast<double>(std::abs(sa.reward - sb.reward)));
+    for (int t = 0; t < kNumRewardTerms; ++t)
+      EXPECT_NEAR(a->last_terms()[t], b->last_terms()[t], 1e-9) << RewardTermNames()[t];
+    yaw += a->robot().base().angular_velocity.z() * kDt;
+  }
+  EXPECT_GT(yaw, 1.0);  // it turned
+  EXPECT_LT(largest_obs, 1e-5);
+  EXPECT_LT(largest_reward, 1e-6);
+}
+
 // A straight stunt ridden to its end with episode.settle_s = 1: the success and its reward
 // come a second after the last waypoint, or a fall in that second fails it.
 TEST(LineRideEnvTest, SettleSDefersTheSuccessAndAFallMeanwhileFailsIt) {
@@ -617,6 +708,48 @@ TEST(LineRideEnvTest, TriggerMinSpeedWaitsForAForwardCommandAndSpeed) {
   EXPECT_GT(slow_steps, 0);  // it had to speed up first: the speed half of the gate was tried
   // the default triggers at t_switch whatever the command (the test above)
   EXPECT_EQ(TaskConfig{}.episode.trigger_min_speed, -10.0);
+}
+
+// episode.approach_speed with the yaw-rate and tracking halves of the gate (ours): a stunt
+// that is due gets a straight approach command at once and starts only when the robot rides
+// straight within the tolerance of it; the sampled commands return after the stunt.
+TEST(LineRideEnvTest, ApproachCommandComesWhenAStuntIsDueAndTheGateWaitsForTracking) {
+  TaskConfig c;
+  c.episode.approach_speed = {1.2, 1.2};
+  c.episode.trigger_min_speed = 0.5;
+  c.episode.trigger_max_yaw_rate = 0.3;
+  c.episode.trigger_speed_tolerance = 0.2;
+  c.episode.initial_speed = {0.0, 0.0};
+  c.commands.speed = {-1.0, -1.0};  // every sampled command backs up
+  c.commands.yaw_rate = {1.0, 1.0};
+  LineRideOptions o;
+  o.randomize = false;
+  auto env = MakeEnv(o, c);
+  env->Reset(13);
+  const double t_switch = env->next_switch();
+  ASSERT_EQ(env->command().speed, -1.0);
+  const std::vector<float> stand = {0.0f, 0.0f, 0.0f, 0.0f}, ride = {0.0f, 0.0f, 0.0f, 0.6f};
+  while (env->time() < t_switch - 1e-9) ASSERT_FALSE(env->Step(stand).done());
+  // due: the approach command, and no trigger while standing still
+  (void)env->Step(stand);
+  EXPECT_TRUE(env->stunt_requested());
+  EXPECT_EQ(env->command().speed, 1.2);
+  EXPECT_EQ(env->command().yaw_rate, 0.0);
+  for (int i = 0; i < 100; ++i) ASSERT_FALSE(env->Step(stand).done());
+  EXPECT_EQ(env->mode(), Mode::kDriving);
+  EXPECT_EQ(env->command().speed, 1.2);  // held: no resampling while it waits
+  // riding at the wheel's 6 rad/s x 0.2 m = 1.2 m/s, it starts once within 0.2 m/s
+  int steps = 0;
+  while (env->mode() == Mode::kDriving && steps < 200) {
+    ASSERT_FALSE(env->Step(ride).done());
+    ++steps;
+    if (env->mode() == Mode::kDriving) EXPECT_FALSE(env->TriggerReady() && steps > 1) << steps;
+  }
+  ASSERT_EQ(env->mode(), Mode::kStunt);
+  EXPECT_FALSE(env->stunt_requested());
+  const BaseState b = env->robot().base();
+  EXPECT_NEAR(b.linear_velocity.head<2>().norm(), 1.2, 0.2 + 1e-6);
+  EXPECT_GT(steps, 5);  // it had to speed up first
 }
 
 TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile) {

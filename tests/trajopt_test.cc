@@ -195,8 +195,8 @@ TEST(TrajoptTest, CommandWritesAGuidelineTheStuntFormatAccepts) {
                             " --plot " + svg);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("Solve_Succeeded"), std::string::npos) << r.out;
-  // the limits come from the UMV's parameters: lower-body joint 150 N m, rear wheel 20 N m / 0.2 m
-  EXPECT_NE(r.out.find("couple up to 150 N m, traction up to 100 N"), std::string::npos) << r.out;
+  // the limits come from the UMV's parameters: lower-body joint 200 N m, rear wheel 20 N m / 0.2 m
+  EXPECT_NE(r.out.find("couple up to 200 N m, traction up to 100 N"), std::string::npos) << r.out;
   std::ofstream(dir / "flip.yaml") << "name: Flip\nguideline:\n  type: points\n  file: flip.csv\n"
                                       "waypoints: 16\nmargin: 0.3\n";
   r = umv_test::RunUmv("guideline check " + (dir / "flip.yaml").string());

@@ -1,7 +1,11 @@
 // umv_model/: the UMV's physics, actuators and determinism, each checked on numbers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <sstream>
+#include <vector>
 #include <thread>
 
 #include "umv_model/scripted.h"
@@ -232,6 +236,70 @@ UmvState RunScripted(UmvSim& sim, int physics_steps) {
     EXPECT_EQ(sim.PhysicsStep(), StepStatus::kOk);
   }
   return sim.Snapshot();
+}
+
+// One lean-steering controller riding and turning: steers into the lean toward the lean
+// a turn of `turn(t)` rad/s needs at `speed`, with the boing swinging; `mirror` negates the
+// turn and the steering. Records y, roll, yaw, fork and yaw rate every policy step.
+struct MirrorTrace {
+  std::vector<std::array<double, 5>> samples;  // y, roll, yaw, fork, yaw rate
+};
+MirrorTrace RideAndTurn(const InitialState& init, bool mirror, double seconds) {
+  UmvSim sim(UmvParams{});
+  sim.Reset(init);
+  const double speed = init.speed;
+  const double sign = mirror ? -1.0 : 1.0;
+  const int steps = static_cast<int>(std::lround(seconds / 0.02));
+  MirrorTrace out;
+  for (int i = 0; i < steps; ++i) {
+    const double t = i * 0.02;
+    const Vec3 rpy = sim.BaseRollPitchYaw();
+    const Sensors s = sim.ReadSensors();
+    const double turn = sign * (t < 2.0 ? 0.6 : -0.4);           // left, then right [rad/s]
+    const double lean = -std::atan(speed * turn / kG);           // + roll = right side down
+    const double roll_rate = s.base_angular_velocity.x();
+    Action a = sim.NominalAction(WheelRate(sim, speed));
+    a[kFork] = std::clamp(-5.0 * (rpy.x() - lean) - 0.5 * roll_rate + 0.8 * turn / speed, -0.6, 0.6);
+    a[kLowerBody] += 0.2 * std::sin(3.0 * t);  // the boing swings (mirror-free joints)
+    a[kUpperBody] += 0.3 * std::sin(2.0 * t);
+    EXPECT_EQ(sim.PolicyStep(a), StepStatus::kOk);
+    const Vec3 r = sim.BaseRollPitchYaw();
+    out.samples.push_back({s.base_position.y(), r.x(), r.z(), sim.JointPosition(kFork),
+                           sim.ReadSensors().base_angular_velocity.z()});
+  }
+  return out;
+}
+
+TEST(UmvModelTest, MirroredStartAndActionsGiveTheMirroredRide) {
+  // The UMV is left-right symmetric: a start mirrored in the xz-plane with mirrored actions
+  // (the fork's target negated) must ride the mirrored trajectory (y, roll, yaw, fork and yaw
+  // rate negated). 5 s of riding at 1.5 m/s, turning left then right, with the boing moving.
+  InitialState init;
+  init.y = 0.3;
+  init.yaw = 0.4;
+  init.roll = 0.03;
+  init.fork = 0.05;
+  init.speed = 1.5;
+  InitialState mirrored = init;
+  mirrored.y = -init.y;
+  mirrored.yaw = -init.yaw;
+  mirrored.roll = -init.roll;
+  mirrored.fork = -init.fork;
+  const MirrorTrace a = RideAndTurn(init, false, 5.0);
+  const MirrorTrace b = RideAndTurn(mirrored, true, 5.0);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  double largest = 0.0, yaw_change = 0.0;
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    for (std::size_t k = 0; k < 5; ++k)
+      largest = std::max(largest, std::abs(a.samples[i][k] + b.samples[i][k]));
+    yaw_change = std::max(yaw_change, std::abs(a.samples[i][2] - init.yaw));
+    ASSERT_LT(std::abs(a.samples[i][1]), 0.5) << "the controller let the bike fall at step " << i;
+  }
+  EXPECT_GT(yaw_change, 0.5);  // it did turn
+  std::ostringstream figure;
+  figure << largest;
+  RecordProperty("largest_mirror_error", figure.str());
+  EXPECT_LT(largest, 1e-9);
 }
 
 TEST(UmvModelTest, TwoThousandStepsAreBitIdentical) {

@@ -43,6 +43,12 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
                "a finished stunt counts once the robot has not fallen this long after it (ours)"});
   f.push_back({e + "trigger_min_speed", &c.episode.trigger_min_speed, -10.0, 10.0, "m/s",
                "a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)"});
+  f.push_back({e + "trigger_max_yaw_rate", &c.episode.trigger_max_yaw_rate, 0.0, 10.0, "rad/s",
+               "... and while the yaw-rate command and the yaw rate are within +-this (ours; 10 = any)"});
+  f.push_back({e + "trigger_speed_tolerance", &c.episode.trigger_speed_tolerance, 0.0, 10.0, "m/s",
+               "... and while the forward speed is within this of the speed command (ours; 10 = any)"});
+  AddRange(f, e + "approach_speed", c.episode.approach_speed, 0.0, 10.0, "m/s",
+           "speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none)");
 
   const std::string k = prefix + "commands.";
   AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");
@@ -55,6 +61,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
            "boing posture command (each joint)");
   AddRange(f, k + "posture_interval", c.commands.posture_interval, 0.02, 600.0, "s",
            "posture command resampling interval");
+  f.push_back({k + "standing_share", &c.commands.standing_share, 0.0, 1.0, "-",
+               "share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)"});
 
   const std::string r = prefix + "rewards.";
   auto& w = c.rewards;
@@ -65,7 +73,9 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2 / sigma^2)"});
   f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
   f.push_back({r + "speed_error", &w.speed_error, -1e6, 0.0, "1/m", "times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)"});
-  f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2)"});
+  f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
+  f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});
+  f.push_back({r + "yaw_rate_error", &w.yaw_rate_error, -1e6, 0.0, "s/rad", "times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)"});
   f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2)"});
   f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});
   f.push_back({r + "fork_velocity", &w.fork_velocity, -1e6, 0.0, "s/rad^2", "fork rate squared"});

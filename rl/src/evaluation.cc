@@ -48,19 +48,18 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   double end_time = config.max_episode_s;
   while (env.time() < end_time) {
     const std::size_t events_before = env.events().size();
-    // trigger after each driving interval (once episode.trigger_min_speed lets it), until
-    // the episode's stunts are used up
+    // ask for a stunt after each driving interval (it starts once the trigger gate lets
+    // it), until the episode's stunts are used up
     if (env.mode() == Mode::kDriving && out.attempts < config.stunts_per_episode &&
-        env.time() >= next_trigger && env.TriggerReady()) {
-      env.TriggerStunt();
-      ++out.attempts;
-    }
+        env.time() >= next_trigger && !env.stunt_requested())
+      env.RequestStunt();
     const std::span<const float> action = actor.Act(policy, env);
     const Mode before = env.mode();
     const bool record = config.trajectories > 0 && before == Mode::kStunt;
     if (record && out.paths.size() < static_cast<std::size_t>(out.attempts))
       out.paths.push_back({0, out.attempts - 1, false, {env.StuntPosition()}});  // the trigger
     const EnvStep s = env.Step(action);
+    if (before == Mode::kDriving && env.mode() == Mode::kStunt) ++out.attempts;  // it started
     if (record) out.paths.back().points.push_back(env.StuntPosition());
     if (config.record)
       recorder.Step(env, std::span<const StuntEvent>(env.events()).subspan(events_before));
@@ -88,8 +87,24 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
 }
 
 // the sums of one episode of the driving test, per leg: |speed error|, |yaw-rate error|,
-// |posture error|, steps, signed speed error
-using LegSums = std::array<double, 5>;
+// |posture error|, steps, signed speed error, signed yaw-rate error, rear-wheel gain
+using LegSums = std::array<double, 7>;
+
+// How far the actor's rear-wheel target moves per m/s of speed command at the observation
+// `obs`, all else held: the central difference over +-0.5 m/s of the command, in m/s of the
+// wheel's rim speed (1 = the command passed straight through) [-].
+double RearWheelGain(const Policy& policy, std::span<const float> obs, double action_scale,
+                     double wheel_radius) {
+  constexpr float kDv = 0.5f;
+  MatF x(policy.num_obs(), 2), a;
+  for (int c = 0; c < 2; ++c) {
+    for (int i = 0; i < policy.num_obs(); ++i) x(i, c) = obs[static_cast<std::size_t>(i)];
+    x(Obs::kSpeedCmd, c) += c == 0 ? -kDv : kDv;
+  }
+  policy.Act(x, a);
+  const int rear = policy.num_actions() - 1;
+  return static_cast<double>(a(rear, 1) - a(rear, 0)) / (2.0 * kDv) * action_scale * wheel_radius;
+}
 struct DrivingOutcome {
   int fell_leg = -1;  // the leg it fell in, -1 if it did not
   std::vector<LegSums> legs;
@@ -110,16 +125,24 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   DrivingOutcome out;
   out.legs.assign(sequence.size(), LegSums{});
   const double dt = env.robot().policy_dt();
+  std::vector<float> obs(static_cast<std::size_t>(env.num_obs())), privileged(
+      static_cast<std::size_t>(env.num_privileged()));
   for (std::size_t l = 0; l < sequence.size() && out.fell_leg < 0; ++l) {
     const DrivingLeg& leg = sequence[l];
     env.SetCommand(DrivingCommand{leg.speed, leg.yaw_rate, leg.posture});
     const int steps = static_cast<int>(std::lround(leg.seconds / dt));
     for (int i = 0; i < steps; ++i) {
+      const bool counted = (i + 1) * dt > kDrivingSettleS;
+      double gain = 0.0;
+      if (counted) {
+        env.Observe(obs, privileged);
+        gain = RearWheelGain(policy, obs, task.actions.scale[3], params.geometry.wheel_radius);
+      }
       if (env.Step(actor.Act(policy, env)).terminated) {
         out.fell_leg = static_cast<int>(l);
         break;
       }
-      if ((i + 1) * dt <= kDrivingSettleS) continue;
+      if (!counted) continue;
       const DrivingTracking& t = env.last_tracking();
       auto& sums = out.legs[l];
       sums[0] += std::abs(t.speed_error);
@@ -127,6 +150,8 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
       sums[2] += 0.5 * (std::abs(t.posture_error[0]) + std::abs(t.posture_error[1]));
       sums[3] += 1.0;
       sums[4] += t.speed_error;
+      sums[5] += t.yaw_rate_error;
+      sums[6] += gain;
     }
   }
   return out;
@@ -284,6 +309,8 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
       leg.yaw_rate_error = sums[1] / sums[3];
       leg.posture_error = sums[2] / sums[3];
       leg.mean_speed = sequence[l].speed + sums[4] / sums[3];
+      leg.mean_yaw_rate = sequence[l].yaw_rate + sums[5] / sums[3];
+      leg.rear_wheel_gain = sums[6] / sums[3];
     }
     r.falls += leg.falls;
     r.legs.push_back(leg);
@@ -293,6 +320,7 @@ DrivingEvalResult EvaluateDriving(const Policy& policy, const StuntSpec& stunt,
     r.mean_speed_error = total[0] / total[3];
     r.mean_yaw_rate_error = total[1] / total[3];
     r.mean_posture_error = total[2] / total[3];
+    r.rear_wheel_gain = total[6] / total[3];
   }
   return r;
 }
@@ -308,6 +336,7 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
   j["mean_speed_error"] = mean_speed_error;
   j["mean_yaw_rate_error"] = mean_yaw_rate_error;
   j["mean_posture_error"] = mean_posture_error;
+  j["rear_wheel_gain"] = rear_wheel_gain;
   for (const DrivingLegResult& l : legs)
     j["legs"].push_back({{"name", l.leg.name},
                          {"seconds", l.leg.seconds},
@@ -317,6 +346,8 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
                          {"speed_error", l.speed_error},
                          {"speed_mean", l.mean_speed},
                          {"yaw_rate_error", l.yaw_rate_error},
+                         {"yaw_rate_mean", l.mean_yaw_rate},
+                         {"rear_wheel_gain", l.rear_wheel_gain},
                          {"posture_error", l.posture_error},
                          {"falls", l.falls}});
   return j.dump(2) + "\n";

@@ -61,6 +61,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "clipped_value_loss", &c.clipped_value_loss, 0, 0, "-", "clip the value loss"});
   f.push_back({p + "normalize_advantages", &c.normalize_advantages, 0, 0, "-", "normalize advantages per rollout"});
   f.push_back({p + "normalize_observations", &c.normalize_observations, 0, 0, "-", "empirical observation normalization"});
+  f.push_back({p + "symmetry_coef", &c.symmetry_coef, 0.0, 1e3, "-", "symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)"});
   return f;
 }
 
@@ -169,6 +170,14 @@ void Ppo::SetDistributed(const Communicator& comm, int first_env, std::uint64_t 
   comm.Broadcast(model_.actor.params());
   comm.Broadcast(model_.critic.params());
   comm.Broadcast(std::span<float>(model_.log_std.data(), static_cast<std::size_t>(model_.log_std.size())));
+}
+
+void Ppo::SetSymmetry(const MirrorSymmetry& symmetry) {
+  if (static_cast<int>(symmetry.obs_sign.size()) != model_.num_obs() ||
+      static_cast<int>(symmetry.action_sign.size()) != model_.num_actions() ||
+      symmetry.gate >= model_.num_obs())
+    throw std::invalid_argument("Ppo::SetSymmetry: the symmetry does not fit the networks");
+  symmetry_ = symmetry;
 }
 
 void Ppo::NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm,
@@ -306,6 +315,22 @@ MiniBatch Ppo::Gather(std::span<const int> indices) const {
     b.advantages(j) = advantages_[k];
     b.returns(j) = returns_[k];
   }
+  if (symmetry_ && config_.symmetry_coef > 0.0) {
+    // mirror in raw units: x = x_n sd + m, x' = S x, x'_n = (x' - m) / sd = S x_n + (S - 1) m / sd
+    const MirrorSymmetry& sym = *symmetry_;
+    VecF mean = VecF::Zero(no), sd = VecF::Ones(no);
+    if (config_.normalize_observations) {
+      mean = model_.actor_normalizer.mean().cast<float>();
+      sd = (model_.actor_normalizer.var().array() + Normalizer::kEps).sqrt().cast<float>();
+    }
+    const Eigen::Map<const VecF> sign(sym.obs_sign.data(), no);
+    const VecF offset = ((sign.array() - 1.0f) * mean.array() / sd.array()).matrix();
+    b.mirror_obs = (b.obs.array().colwise() * sign.array()).matrix().colwise() + offset;
+    b.mirror_weight.resize(B);
+    for (int j = 0; j < B; ++j)
+      b.mirror_weight(j) =
+          sym.gate < 0 || b.obs(sym.gate, j) * sd(sym.gate) + mean(sym.gate) < 0.5f ? 1.0f : 0.0f;
+  }
   return b;
 }
 
@@ -319,8 +344,13 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   const int parts = (B + kLossBlock - 1) / kLossBlock;
 
   // per block: partial sums and gradients
+  const bool mirror = batch.mirror_obs.size() > 0;
+  const float cs = static_cast<float>(config_.symmetry_coef);
+  VecF action_sign = VecF::Ones(model_.num_actions());
+  if (mirror && symmetry_)
+    action_sign = Eigen::Map<const VecF>(symmetry_->action_sign.data(), model_.num_actions());
   struct Partial {
-    double surrogate = 0.0, value = 0.0;
+    double surrogate = 0.0, value = 0.0, symmetry = 0.0;
     int clipped = 0;
     std::vector<float> actor_grad, critic_grad;
     VecF log_std_grad;
@@ -357,6 +387,21 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
         // d logp / d mu = (a - mu) / var; d logp / d log_std = ((a - mu) / std)^2 - 1
         dmean.col(j) = g_logp * (diff.col(j).array() * inv_var).matrix();
         p.log_std_grad += g_logp * ((diff.col(j).array().square() * inv_var) - 1.0f).matrix();
+      }
+      if (mirror) {
+        // symmetry: |mu(s') - S mu(s)|^2, its gradient through both forward passes
+        MlpCache mirror_cache;
+        MatF mirror_mean;
+        model_.actor.Forward(batch.mirror_obs.middleCols(c0, n), mirror_mean, &mirror_cache);
+        MatF dmirror(mirror_mean.rows(), n);
+        for (int j = 0; j < n; ++j) {
+          const float w = batch.mirror_weight(c0 + j);
+          const VecF d = mirror_mean.col(j) - action_sign.cwiseProduct(mean.col(j));
+          p.symmetry += w * d.squaredNorm();
+          dmirror.col(j) = 2.0f * cs * w * inv_b * d;
+          dmean.col(j) -= action_sign.cwiseProduct(dmirror.col(j));
+        }
+        model_.actor.Backward(mirror_cache, dmirror, p.actor_grad);
       }
       model_.actor.Backward(actor_cache, dmean, p.actor_grad);
       new_mean.middleCols(c0, n) = mean;
@@ -397,6 +442,7 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   for (const Partial& p : partial) {
     out.surrogate += p.surrogate;
     out.value += p.value;
+    out.symmetry += p.symmetry;
     clipped += p.clipped;
     for (std::size_t i = 0; i < out.actor_grad.size(); ++i) out.actor_grad[i] += p.actor_grad[i];
     for (std::size_t i = 0; i < out.critic_grad.size(); ++i) out.critic_grad[i] += p.critic_grad[i];
@@ -404,8 +450,10 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   }
   out.surrogate /= B;
   out.value /= B;
+  out.symmetry /= B;
   out.entropy = GaussianEntropy(log_std);
-  out.total = out.surrogate + config_.value_coef * out.value - config_.entropy_coef * out.entropy;
+  out.total = out.surrogate + config_.value_coef * out.value - config_.entropy_coef * out.entropy +
+              (mirror ? config_.symmetry_coef * out.symmetry : 0.0);
   // the entropy bonus: d(-c_e H)/d log_std = -c_e for each dimension
   log_std_grad.array() -= static_cast<float>(config_.entropy_coef);
   out.log_std_grad.assign(log_std_grad.data(), log_std_grad.data() + log_std_grad.size());
@@ -472,6 +520,7 @@ PpoStats Ppo::Update() {
 
       stats.surrogate += loss.surrogate;
       stats.value_loss += loss.value;
+      stats.symmetry += loss.symmetry;
       stats.entropy += loss.entropy;
       stats.kl += loss.kl;
       stats.clip_fraction += loss.clip_fraction;
@@ -482,6 +531,7 @@ PpoStats Ppo::Update() {
   const double u = std::max(1, updates);
   stats.surrogate /= u;
   stats.value_loss /= u;
+  stats.symmetry /= u;
   stats.entropy /= u;
   stats.kl /= u;
   stats.clip_fraction /= u;

@@ -128,6 +128,10 @@ common::Fields TrainFields(TrainConfig& c) {
   f.push_back({"runner.checkpoint_every", &r.checkpoint_every, 1, 1000000, "-", "iterations between checkpoints"});
   f.push_back({"runner.time_budget_s", &r.time_budget_s, 0.0, 1e7, "s", "stop after this wall time, 0 = none"});
   f.push_back({"runner.driving_only", &r.driving_only, 0, 0, "-", "never trigger the stunt"});
+  f.push_back({"runner.driving_iterations", &r.driving_iterations, 0, 100000000, "-",
+               "first phase: iterations in which no environment triggers the stunt (ours)"});
+  f.push_back({"runner.driving_share", &r.driving_share, 0.0, 1.0, "-",
+               "share of the environments that never trigger the stunt (ours)"});
   return f;
 }
 
@@ -199,7 +203,6 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
       params_(params) {
   const auto& r = config_.runner;
   LineRideOptions options;
-  options.auto_trigger = !r.driving_only;
   const TaskConfig task = config_.task;
   const auto stunt = stunt_;
   const int first_env = comm_.rank() * r.num_envs;  // data-parallel: this rank's slice of the job
@@ -218,6 +221,12 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
       throw common::ConfigError("task.method wasabi: the baseline trains single-process only (run "
                                 "it without mpirun)");
     ppo_->SetDistributed(comm_, first_env, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xA7));
+  }
+  if (config_.ppo.symmetry_coef > 0.0) {
+    const auto mirror = envs_->env(0).Mirror();
+    if (!mirror)
+      throw common::ConfigError("ppo.symmetry_coef: this task has no mirror symmetry; set it to 0");
+    ppo_->SetSymmetry(*mirror);
   }
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
   level_ = config_.task.curriculum.height_start;
@@ -273,6 +282,18 @@ void OnPolicyRunner::Promote() {
   if (critic_) BuildReference();
 }
 
+bool OnPolicyRunner::ApplyDrivingPhase() {
+  const RunnerConfig& r = config_.runner;
+  const bool phase = r.driving_only || iteration_ < r.driving_iterations;
+  // the first environments of the whole job drive only (data-parallel: by global index)
+  const auto driving_envs =
+      static_cast<int>(std::lround(r.driving_share * r.num_envs * comm_.size()));
+  const int first_env = comm_.rank() * r.num_envs;
+  for (int i = 0; i < r.num_envs; ++i)
+    envs_->env(i).SetStuntsEnabled(!phase && first_env + i >= driving_envs);
+  return phase;
+}
+
 IterationLog OnPolicyRunner::RunIteration() {
   using Clock = std::chrono::steady_clock;
   IterationLog log;
@@ -281,6 +302,8 @@ IterationLog OnPolicyRunner::RunIteration() {
   const auto t0 = Clock::now();
   double style_sum = 0.0;
   int style_steps = 0;
+  log.driving_phase = ApplyDrivingPhase();
+  int driving_steps = 0;
   // rollout
   for (int s = 0; s < config_.ppo.steps_per_env; ++s) {
     ppo_->Act(envs_->obs(), envs_->privileged(), actions_);
@@ -294,6 +317,9 @@ IterationLog OnPolicyRunner::RunIteration() {
       log.stunts_triggered += e.stunts_triggered;
       log.stunts_succeeded += e.stunts_succeeded;
       log.falls += e.falls;
+      driving_steps += e.driving_steps;
+      log.speed_error += e.speed_error_sum;
+      log.yaw_rate_error += e.yaw_rate_error_sum;
       for (std::size_t k = 0; k < e.term_sums.size(); ++k) log.mean_terms[k] += e.term_sums[k];
     }
   }
@@ -310,16 +336,20 @@ IterationLog OnPolicyRunner::RunIteration() {
   if (comm_.distributed()) {
     std::vector<double> sums{static_cast<double>(log.episodes), log.mean_return, log.mean_length,
                              static_cast<double>(log.stunts_triggered),
-                             static_cast<double>(log.stunts_succeeded), static_cast<double>(log.falls)};
+                             static_cast<double>(log.stunts_succeeded), static_cast<double>(log.falls),
+                             static_cast<double>(driving_steps), log.speed_error, log.yaw_rate_error};
     sums.insert(sums.end(), log.mean_terms.begin(), log.mean_terms.end());
     comm_.Sum(sums);
+    driving_steps = static_cast<int>(sums[6]);
+    log.speed_error = sums[7];
+    log.yaw_rate_error = sums[8];
     log.episodes = static_cast<int>(sums[0]);
     log.mean_return = sums[1];
     log.mean_length = sums[2];
     log.stunts_triggered = static_cast<int>(sums[3]);
     log.stunts_succeeded = static_cast<int>(sums[4]);
     log.falls = static_cast<int>(sums[5]);
-    std::copy(sums.begin() + 6, sums.end(), log.mean_terms.begin());
+    std::copy(sums.begin() + 9, sums.end(), log.mean_terms.begin());
   }
   const std::int64_t steps = static_cast<std::int64_t>(config_.ppo.steps_per_env) *
                              config_.runner.num_envs * comm_.size();
@@ -334,6 +364,10 @@ IterationLog OnPolicyRunner::RunIteration() {
     log.mean_return /= log.episodes;
     log.mean_length /= log.episodes;
     for (double& t : log.mean_terms) t /= log.episodes;
+  }
+  if (driving_steps > 0) {
+    log.speed_error /= driving_steps;
+    log.yaw_rate_error /= driving_steps;
   }
   log.stunt_success_rate =
       log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
@@ -372,6 +406,9 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["stunt_success_rate"] = it.stunt_success_rate;
     j["falls"] = it.falls;
     j["curriculum_level"] = it.curriculum_level;
+    j["driving_phase"] = it.driving_phase;
+    j["speed_error"] = it.speed_error;
+    j["yaw_rate_error"] = it.yaw_rate_error;
     if (it.curriculum_eval) j["curriculum_eval_success"] = *it.curriculum_eval;
     for (std::size_t k = 0; k < names.size(); ++k) j["reward/" + names[k]] = it.mean_terms[k];
     j["ppo/surrogate"] = it.ppo.surrogate;
@@ -382,6 +419,7 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
     j["ppo/learning_rate"] = it.ppo.learning_rate;
     j["ppo/grad_norm"] = it.ppo.grad_norm;
     j["ppo/mean_std"] = it.ppo.mean_std;
+    if (config_.ppo.symmetry_coef > 0.0) j["ppo/symmetry"] = it.ppo.symmetry;
     if (comm_.distributed()) {
       j["mpi/ranks"] = comm_.size();
       j["mpi/comm_s"] = it.comm_s;

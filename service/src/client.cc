@@ -1,8 +1,10 @@
 #include "service/client.h"
 
+
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <condition_variable>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -316,6 +318,13 @@ std::optional<linerides::ServiceStatus> ServiceClient::last_heartbeat() const {
 std::optional<linerides::RobotState> ServiceClient::last_state() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->state;
+}
+
+double ForwardSpeed(const linerides::RobotState& state) {
+  const auto& q = state.orientation();  // w, x, y, z
+  const double yaw =
+      std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+  return state.linear_velocity()[0] * std::cos(yaw) + state.linear_velocity()[1] * std::sin(yaw);
 }
 
 }  // namespace service

@@ -117,11 +117,20 @@ class Runner {
       return kScriptFailed;
     }
     if (refused) return kScriptOk;  // the status line says why
-    // hold it for SECONDS of simulated time (wall time depends on the service's pacing)
+    // hold it for SECONDS of simulated time (wall time depends on the service's pacing),
+    // measuring what the states say after the first second (or half the leg, if shorter)
     const double until = *t0 + c.seconds;
+    const double settle = std::min(kDriveSettleS, 0.5 * c.seconds);
+    LegTracking leg;
+    std::uint64_t last_step = 0;
     if (!Wait(
             [&] {
               const auto s = client_.last_state();
+              if (s && s->step() != last_step && s->sim_time() > *t0 + settle &&
+                  s->sim_time() <= until + 1e-9) {
+                last_step = s->step();
+                leg.Add(ForwardSpeed(*s) - c.speed, s->angular_velocity()[2] - c.yaw_rate);
+              }
               return s && s->sim_time() >= until - 1e-9;
             },
             2.0 * c.seconds + options_.answer_timeout_s)) {
@@ -129,8 +138,32 @@ class Runner {
            << " s in time\n";
       return kScriptFailed;
     }
+    out_ << leg.ToJson(c, settle).dump() << "\n";
+    out_.flush();
     return kScriptOk;
   }
+
+  // how a drive line's command was followed, from the states sampled during it
+  struct LegTracking {
+    int states = 0;
+    double speed = 0.0, yaw_rate = 0.0, abs_speed = 0.0, abs_yaw_rate = 0.0;  // error sums
+    void Add(double dv, double dw) {
+      ++states;
+      speed += dv;
+      yaw_rate += dw;
+      abs_speed += std::abs(dv);
+      abs_yaw_rate += std::abs(dw);
+    }
+    nlohmann::json ToJson(const ScriptCommand& c, double settle) const {
+      const double n = std::max(states, 1);
+      return {{"type", "drive"},           {"line", c.line},
+              {"speed_cmd", c.speed},       {"yaw_rate_cmd", c.yaw_rate},
+              {"seconds", c.seconds},       {"settle_s", settle},
+              {"states", states},           {"speed_mean", c.speed + speed / n},
+              {"yaw_rate_mean", c.yaw_rate + yaw_rate / n},
+              {"speed_error", abs_speed / n}, {"yaw_rate_error", abs_yaw_rate / n}};
+    }
+  };
 
   int Stunt(const ScriptCommand& c, const std::string& where) {
     const std::string id = client_.SendStunt(c.stunt);

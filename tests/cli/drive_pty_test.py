@@ -1,16 +1,23 @@
 #!/usr/bin/env python3
 """umv drive in a pseudo-terminal against a real umv serve: ten 'w' presses set the speed
 command to 1.0 m/s, '1' triggers the first stunt (MiniHop), and the live status line shows
-the command, the robot speed and the stunt's successful result; 'q' quits with code 0.
+the command, the robot speed and the stunt's successful result; 'q' quits with code 0. The
+terminal is 72 columns wide: the status line is redrawn in place, cut to 71 characters,
+never wrapping to a new line.
 Usage (from the repository root): drive_pty_test.py UMV"""
+import fcntl
 import os
 import pty
 import re
 import select
 import signal
 import subprocess
+import struct
 import sys
+import termios
 import time
+
+COLUMNS = 72
 
 umv = sys.argv[1]
 domain = str(224 + os.getpid() % 4)
@@ -21,6 +28,7 @@ try:
     pid, fd = pty.fork()
     if pid == 0:
         os.execv(umv, [umv, "drive", "--domain", domain])
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, COLUMNS, 0, 0))
     out = b""
 
     def pump(seconds, until=None):
@@ -48,7 +56,14 @@ try:
     os.write(fd, b"q")
     _, status = os.waitpid(pid, 0)
     assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, f"umv drive exit status {status}"
-    speeds = [float(v) for v in re.findall(r"\| v ([+-]\d+\.\d+)", out.decode(errors="replace"))]
+    text = out.decode(errors="replace")
+    # after the header lines, one status line redrawn with \r: no newline until 'q', and no
+    # redraw wider than the terminal
+    status = text[text.index("\r\033[K"):]
+    assert status.count("\n") <= 1, f"the status line scrolled {status.count(chr(10))} lines"
+    widths = [len(seg.replace("\033[K", "").rstrip("\r\n")) for seg in status.split("\r")]
+    assert max(widths) < COLUMNS, f"a status line of {max(widths)} columns in a {COLUMNS}-column terminal"
+    speeds = [float(v) for v in re.findall(r"\| v ([+-]\d+\.\d+)", text)]
     assert speeds and max(speeds) > 0.7, f"the robot never rode near 1 m/s: {speeds[-5:]}"
     print(f"ok: {len(speeds)} status lines, top speed {max(speeds):.2f} m/s, MiniHop succeeded")
 finally:

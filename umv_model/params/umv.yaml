@@ -40,7 +40,7 @@ actuators:
   lower_body:
     kp: 1500                             # [N m/rad] lower-body joint: PD stiffness
     kd: 80                               # [N m s/rad] lower-body joint: PD damping
-    torque_limit: 150                    # [N m] lower-body joint: motor torque limit
+    torque_limit: 200                    # [N m] lower-body joint: motor torque limit
     speed_limit: 20                      # [rad/s] lower-body joint: motor speed limit
     lower_limit: 0                       # [rad] lower-body joint: lower joint stop
     upper_limit: 1.25                    # [rad] lower-body joint: upper joint stop

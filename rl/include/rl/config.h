@@ -35,6 +35,16 @@ struct EpisodeConfig {
   /// A stunt is triggered (in training and by umv eval) only while the speed command and the
   /// base's forward speed are both at least this; -10 = whenever t_switch has passed (ours) [m/s].
   double trigger_min_speed = -10.0;
+  /// ... and while the yaw-rate command and the base's yaw rate are both within +-this: a
+  /// stunt starts from riding straight (ours; 10 = any) [rad/s].
+  double trigger_max_yaw_rate = 10.0;
+  /// ... and while the forward speed is within this of the speed command: the robot follows
+  /// its command when the stunt comes, so following it pays (ours; 10 = any) [m/s].
+  double trigger_speed_tolerance = 10.0;
+  /// With automatic commands, a stunt that is due (t_switch passed, or RequestStunt) first
+  /// gets an approach command: a speed from this range and yaw rate 0, held until the stunt
+  /// starts (ours; {0, 0} = none, the commands run on as sampled) [m/s].
+  Range approach_speed{0.0, 0.0};
 };
 
 /// Driving commands: value ranges and resampling intervals (paper table).
@@ -45,6 +55,9 @@ struct CommandConfig {
   Range yaw_rate_interval{3.0, 8.0};///< [s]
   Range posture{0.06, 1.0};         ///< rho_drive, each of the two entries [rad]
   Range posture_interval{3.0, 10.0};///< [s]
+  /// Share of speed resamplings that command a track-stand: speed 0 and, while it lasts, yaw
+  /// rate 0 (a bicycle cannot turn on the spot); ours, 0 = the paper's uniform speeds [-].
+  double standing_share = 0.0;
 };
 
 /// Reward weights. Per-step terms are multiplied by the policy step (as IsaacLab does);
@@ -59,7 +72,10 @@ struct RewardConfig {
   /// times |v - v_cmd|, per second, in driving mode (ours; <= 0, 0 = off): a pull toward the
   /// command at any distance, where the narrowed kernel is flat [1/m]
   double speed_error = 0.0;
-  double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2), per second
+  double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2 / sigma^2), per second
+  double yaw_rate_tracking_sigma = 1.0;  ///< [rad/s] that sigma (the paper's kernel: 1; ours)
+  /// times |w - w_cmd|, per second, in driving mode (ours; <= 0, 0 = off) [s/rad]
+  double yaw_rate_error = 0.0;
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
   double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second
   double fork_velocity = -1e-3;       ///< times qd_fork^2, per second

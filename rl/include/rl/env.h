@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -33,6 +34,21 @@ struct EpisodeStats {
   double yaw_rate_error_sum = 0.0;  ///< sum of |w - w_cmd| [rad/s]
 };
 
+/// A mirror symmetry of a task (left-right for a bicycle): the observation and action
+/// entries that change sign in the mirror image, and where it holds. A policy that is
+/// symmetric maps the mirrored observation to the mirrored action.
+struct MirrorSymmetry {
+  std::vector<float> obs_sign;     ///< num_obs entries, +1 or -1
+  std::vector<float> action_sign;  ///< num_actions entries, +1 or -1
+  /// Only samples whose observation entry `gate` is below 0.5 are symmetric (the LineRides
+  /// mode flag: the driving mode is, a drawn stunt need not be); -1 = every sample.
+  int gate = -1;
+  /// Writes the mirror image of `obs` (num_obs) into `out`.
+  void MirrorObs(std::span<const float> obs, std::span<float> out) const {
+    for (std::size_t i = 0; i < obs_sign.size(); ++i) out[i] = obs_sign[i] * obs[i];
+  }
+};
+
 class Env {
  public:
   virtual ~Env() = default;
@@ -61,6 +77,11 @@ class Env {
   /// A curriculum's difficulty in (0, 1] (1 = the task as specified); tasks without a
   /// curriculum ignore it.
   virtual void SetDifficulty(double /*level*/) {}
+  /// Whether the environment may start its stunt on its own (training's driving phase and
+  /// driving-only environments); tasks without one ignore it.
+  virtual void SetStuntsEnabled(bool /*on*/) {}
+  /// The task's mirror symmetry, if it has one (PPO's symmetry loss, ppo.symmetry_coef).
+  virtual std::optional<MirrorSymmetry> Mirror() const { return std::nullopt; }
 
   /// The whole environment state, for checkpoints (LoadState reproduces the future).
   virtual void SaveState(BinaryWriter& out) const = 0;

@@ -112,6 +112,10 @@ struct DrivingLegResult {
   double yaw_rate_error = 0.0;  ///< [rad/s]
   double posture_error = 0.0;   ///< mean over both boing joints [rad]
   double mean_speed = 0.0;      ///< measured forward speed, signed (backing up < 0) [m/s]
+  double mean_yaw_rate = 0.0;   ///< measured yaw rate, signed (left > 0) [rad/s]
+  /// How far the actor's rear-wheel target moves per m/s of speed command, all else held, on
+  /// the states the leg visits (1: the command goes straight through to the wheel) [-]
+  double rear_wheel_gain = 0.0;
   int falls = 0;                ///< episodes that fell during this leg (they end there)
 };
 inline constexpr double kDrivingSettleS = 1.0;  ///< transient left out after a command change [s]
@@ -122,6 +126,7 @@ struct DrivingEvalResult {
   int falls = 0;                ///< episodes that ended in a fall (or a blow-up): the legs' sum
   double seconds = 0.0;         ///< length of the sequence [s]
   double mean_speed_error = 0.0, mean_yaw_rate_error = 0.0, mean_posture_error = 0.0;
+  double rear_wheel_gain = 0.0;  ///< over every leg (DrivingLegResult::rear_wheel_gain)
   std::vector<DrivingLegResult> legs;
   std::string ToJson(const std::string& policy) const;
 };

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/fields.h"
+#include "rl/env.h"
 #include "rl/nn.h"
 #include "rl/random.h"
 #include "rl/thread_pool.h"
@@ -52,6 +53,9 @@ struct PpoConfig {
   bool clipped_value_loss = true;
   bool normalize_advantages = true;
   bool normalize_observations = true;
+  /// Weight of the symmetry loss (ours): mean |mu(mirror(s)) - mirror(mu(s))|^2 over the
+  /// samples where the task is symmetric (SetSymmetry); 0 = off [-].
+  double symmetry_coef = 0.0;
 };
 
 /// Every field under `prefix` (the config files keep these under "ppo.").
@@ -102,11 +106,16 @@ struct MiniBatch {
   MatF old_mean;     ///< num_actions x B
   VecF old_log_std;  ///< num_actions (the std at collection)
   VecF old_log_prob, old_value, advantages, returns;  ///< B each
+  /// The symmetry loss's input (empty without one): the mirrored observations, normalized
+  /// like `obs`, and each sample's weight (1 where the task is symmetric, else 0).
+  MatF mirror_obs;   ///< num_obs x B
+  VecF mirror_weight;  ///< B
 };
 
 /// The three loss terms and the total, and the gradients of the total.
 struct PpoLoss {
   double surrogate = 0.0, value = 0.0, entropy = 0.0, total = 0.0;
+  double symmetry = 0.0;       ///< the symmetry loss, unweighted
   double kl = 0.0;             ///< KL(old || new) of the batch
   double clip_fraction = 0.0;  ///< share of samples whose ratio left [1 - clip, 1 + clip]
   std::vector<float> actor_grad, critic_grad, log_std_grad;
@@ -115,6 +124,7 @@ struct PpoLoss {
 /// Statistics of one Update().
 struct PpoStats {
   double surrogate = 0.0, value_loss = 0.0, entropy = 0.0, kl = 0.0, clip_fraction = 0.0;
+  double symmetry = 0.0;
   double learning_rate = 0.0, grad_norm = 0.0;
   double mean_std = 0.0;
 };
@@ -141,6 +151,8 @@ class Ppo {
   /// ranks, so that K ranks of N environments update like one process of K x N. A single
   /// process can take the same path (comm of one rank) to be compared with them.
   void SetDistributed(const Communicator& comm, int first_env, std::uint64_t seed);
+  /// The task's mirror symmetry, for the symmetry loss (used when config.symmetry_coef > 0).
+  void SetSymmetry(const MirrorSymmetry& symmetry);
 
   /// Samples actions for the current observations ((num_envs x num_obs) row-major as the
   /// VecEnv gives them) and stores them in the rollout; writes (num_envs x num_actions).
@@ -156,6 +168,9 @@ class Ppo {
   /// Loss and gradients of one mini-batch with the current parameters (tests use it for
   /// finite-difference checks).
   PpoLoss EvaluateLoss(const MiniBatch& batch) const;
+  /// The mini-batch of the stored samples `indices` (time-major), as Update builds it: with
+  /// the symmetry loss on, their mirror images too.
+  MiniBatch Gather(std::span<const int> indices) const;
   /// Total loss only, for finite differences.
   double LossValue(const MiniBatch& batch) const { return EvaluateLoss(batch).total; }
 
@@ -173,7 +188,6 @@ class Ppo {
 
  private:
   void NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm, MatF& out) const;
-  MiniBatch Gather(std::span<const int> indices) const;
 
   PpoConfig config_;
   LrSchedule schedule_;
@@ -194,6 +208,7 @@ class Ppo {
   // data-parallel training (SetDistributed); none: the single-process path
   const Communicator* comm_ = nullptr;
   std::vector<Rng> env_rngs_;  // per environment action noise
+  std::optional<MirrorSymmetry> symmetry_;
 };
 
 }  // namespace rl

@@ -31,6 +31,12 @@ struct RunnerConfig {
   int checkpoint_every = 50;  ///< iterations between checkpoints
   double time_budget_s = 0.0; ///< stop (with a checkpoint) after this wall time; 0 = none
   bool driving_only = false;  ///< never trigger the stunt (driving-mode training)
+  /// The run's first phase: for this many iterations no environment triggers the stunt, so
+  /// the policy learns to follow its driving commands before it learns the stunt (ours).
+  int driving_iterations = 0;
+  /// Share of the environments that never trigger the stunt after that phase either: they
+  /// keep the driving commands in every rollout (ours) [-].
+  double driving_share = 0.0;
 };
 
 /// The WASABI-style baseline's critic and style reward (used when task.method is wasabi).
@@ -72,6 +78,9 @@ struct IterationLog {
   int stunts_triggered = 0, stunts_succeeded = 0, falls = 0;
   double stunt_success_rate = 0.0;  ///< succeeded / triggered over the ended episodes
   double curriculum_level = 1.0;    ///< curriculum level after this iteration (1 = the stunt file)
+  bool driving_phase = false;       ///< no environment triggered the stunt (runner.driving_iterations)
+  /// mean |v - v_cmd| [m/s] and |w - w_cmd| [rad/s] over the driving-mode steps of the ended episodes
+  double speed_error = 0.0, yaw_rate_error = 0.0;
   /// success rate of the curriculum's evaluation run in this iteration, if one ran
   /// (curriculum.eval_episodes), at the level before it
   std::optional<double> curriculum_eval;
@@ -139,6 +148,9 @@ class OnPolicyRunner {
   int window_triggered_ = 0, window_succeeded_ = 0;
   umv::UmvParams params_;  // of the environments, for the curriculum's evaluations
   void UpdateCurriculum(IterationLog& log);
+  // which environments may trigger the stunt in the coming iteration (the driving phase and
+  // runner.driving_share); true when none may
+  bool ApplyDrivingPhase();
   void Promote();
   void ReadCheckpoint(const std::string& path, bool networks_only);
   // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference

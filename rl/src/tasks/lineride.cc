@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -59,12 +60,29 @@ StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double
   return out;
 }
 
+MirrorSymmetry LineRidesMirror(bool heading, bool baseline) {
+  MirrorSymmetry m;
+  m.obs_sign.assign(static_cast<std::size_t>(Obs::Size(heading, baseline)), 1.0f);
+  for (int i : {Obs::kJointPos + 2, Obs::kJointVel + 2, Obs::kAngVel + 0, Obs::kAngVel + 2,
+                Obs::kGravity + 1, Obs::kLastAction + 2, Obs::kYawRateCmd, Obs::kStuntPos + 1})
+    m.obs_sign[static_cast<std::size_t>(i)] = -1.0f;
+  if (heading) m.obs_sign[Obs::kHeading] = -1.0f;
+  m.action_sign = {1.0f, 1.0f, -1.0f, 1.0f};
+  m.gate = Obs::kMode;
+  return m;
+}
+
+std::optional<MirrorSymmetry> LineRideEnv::Mirror() const {
+  return LineRidesMirror(config_.observations.heading, baseline_);
+}
+
 const std::vector<std::string>& RewardTermNames() {
   static const std::vector<std::string> names = {
       "line",          "key_orientation",  "sequence_orientation", "stunt_success",
       "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
       "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
-      "speed_limit",   "termination",      "fork_target_limit", "speed_error"};
+      "speed_limit",   "termination",      "fork_target_limit", "speed_error",
+      "yaw_rate_error"};
   return names;
 }
 
@@ -93,13 +111,17 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
 void LineRideEnv::SampleCommands(bool all) {
   const auto& c = config_.commands;
   if (all || time_ >= next_speed_) {
-    command_.speed = Sample(rng_, c.speed);
+    // one draw decides a track-stand, with no draw at all when there are none (the paper's
+    // stream of commands stays as it was)
+    standing_ = c.standing_share > 0.0 && rng_.Uniform(0.0, 1.0) < c.standing_share;
+    command_.speed = standing_ ? 0.0 : Sample(rng_, c.speed);
     next_speed_ = time_ + Sample(rng_, c.speed_interval);
   }
   if (all || time_ >= next_yaw_rate_) {
     command_.yaw_rate = Sample(rng_, c.yaw_rate);
     next_yaw_rate_ = time_ + Sample(rng_, c.yaw_rate_interval);
   }
+  if (standing_) command_.yaw_rate = 0.0;
   if (all || time_ >= next_posture_) {
     command_.posture = {Sample(rng_, c.posture), Sample(rng_, c.posture)};
     next_posture_ = time_ + Sample(rng_, c.posture_interval);
@@ -133,6 +155,8 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   result_recorded_ = false;
   settling_ = false;
   style_valid_ = false;
+  standing_ = false;
+  stunt_requested_ = false;
   if (options_.auto_commands) SampleCommands(true);
   next_switch_ = Sample(rng_, config_.episode.switch_s);
   next_kick_ = Sample(rng_, dr.kick_interval);
@@ -155,11 +179,31 @@ bool LineRideEnv::SetStunt(std::shared_ptr<const StuntSpec> stunt) {
   return true;
 }
 
-bool LineRideEnv::TriggerReady() const { return TriggerAllowed(ForwardSpeed(robot_->base())); }
+bool LineRideEnv::TriggerReady() const {
+  const BaseState b = robot_->base();
+  return TriggerAllowed(ForwardSpeed(b), b.angular_velocity.z());
+}
 
-bool LineRideEnv::TriggerAllowed(double forward_speed) const {
-  const double v_min = config_.episode.trigger_min_speed;
-  return command_.speed >= v_min && forward_speed >= v_min;
+bool LineRideEnv::TriggerAllowed(double forward_speed, double yaw_rate) const {
+  const EpisodeConfig& e = config_.episode;
+  return command_.speed >= e.trigger_min_speed && forward_speed >= e.trigger_min_speed &&
+         std::abs(command_.yaw_rate) <= e.trigger_max_yaw_rate &&
+         std::abs(yaw_rate) <= e.trigger_max_yaw_rate &&
+         std::abs(forward_speed - command_.speed) <= e.trigger_speed_tolerance;
+}
+
+bool LineRideEnv::RequestStunt() {
+  if (mode_ == Mode::kStunt || stunt_requested_) return false;
+  stunt_requested_ = true;
+  const Range& approach = config_.episode.approach_speed;
+  if (options_.auto_commands && approach.max > 0.0) {
+    command_.speed = Sample(rng_, approach);
+    command_.yaw_rate = 0.0;
+    standing_ = false;
+    // held until the stunt starts (the resampling timers wait for it)
+    next_speed_ = next_yaw_rate_ = std::numeric_limits<double>::infinity();
+  }
+  return true;
 }
 
 bool LineRideEnv::TriggerStunt() {
@@ -188,6 +232,7 @@ void LineRideEnv::ApplyLevel(double level) {
 
 void LineRideEnv::StartStunt() {
   if (settling_) ResolveSettling(false);  // triggered again before settle_s: it did not fall
+  stunt_requested_ = false;
   if (pending_level_ != level_) ApplyLevel(pending_level_);
   const BaseState b = robot_->base();
   trigger_position_ = b.position;
@@ -260,6 +305,8 @@ void LineRideEnv::ReturnToDriving() {
   result_recorded_ = false;
   mode_ = Mode::kDriving;
   next_switch_ = time_ + Sample(rng_, config_.episode.switch_s);
+  // an approach command held through the stunt gives way to sampled commands again
+  if (options_.auto_commands && std::isinf(next_speed_)) next_speed_ = next_yaw_rate_ = time_;
 }
 
 void LineRideEnv::RecordProgress(const StuntStep& s) {
@@ -429,7 +476,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double sv = dv / w.speed_tracking_sigma;
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-      terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-dw * dw) * dt_;
+      const double sw = dw / w.yaw_rate_tracking_sigma;
+      terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
+      terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
       terms_[kPostureTrackingTerm] =
           w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1)) * dt_;
       ++stats_.driving_steps;
@@ -441,8 +490,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
         out.terminated = true;
       } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
         ResolveSettling(false);
-      } else if (options_.auto_trigger && time_ >= next_switch_ && TriggerAllowed(speed)) {
-        StartStunt();
+      } else {
+        if (options_.auto_trigger && time_ >= next_switch_) RequestStunt();
+        if (stunt_requested_ && TriggerAllowed(speed, yaw_rate)) StartStunt();
       }
     } else if (baseline_) {
       StepBaselineStunt(b, out);
@@ -565,6 +615,8 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   out.Put(time_);
   out.Put(steps_);
   out.Put(command_);
+  out.Put(standing_);
+  out.Put(stunt_requested_);
   for (double t : {next_speed_, next_yaw_rate_, next_posture_, next_switch_, next_kick_,
                    trigger_time_, trigger_yaw_})
     out.Put(t);
@@ -606,6 +658,8 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   time_ = in.Get<double>();
   steps_ = in.Get<int>();
   command_ = in.Get<DrivingCommand>();
+  standing_ = in.Get<bool>();
+  stunt_requested_ = in.Get<bool>();
   for (double* t : {&next_speed_, &next_yaw_rate_, &next_posture_, &next_switch_, &next_kick_,
                     &trigger_time_, &trigger_yaw_})
     *t = in.Get<double>();

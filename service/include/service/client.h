@@ -31,6 +31,9 @@ struct ServiceEvent {
   linerides::StuntResult result;    ///< kResult
 };
 
+/// The base's velocity along its heading in a published state, signed (backing up < 0) [m/s].
+double ForwardSpeed(const linerides::RobotState& state);
+
 class ServiceClient {
  public:
   using Clock = std::chrono::steady_clock;

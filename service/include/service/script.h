@@ -1,6 +1,7 @@
 // `umv client` scripts: one command a line,
 //   drive V W [RHO1 RHO2] for SECONDS   speed [m/s], yaw rate [rad/s], boing targets [rad],
-//                                       for SECONDS of simulated time
+//                                       for SECONDS of simulated time; then a JSON line of
+//                                       the measured speed and yaw rate ("type": "drive")
 //   stunt NAME                          trigger a stunt (file name, case-insensitive)
 //   wait result [TIMEOUT]               wait (wall seconds, default 60) for the result of the
 //                                       oldest accepted stunt not yet waited for
@@ -50,6 +51,10 @@ struct ScriptOptions {
 /// Parses a whole script (a file: checked before anything is sent). Throws ScriptError at
 /// the first malformed line.
 std::vector<ScriptCommand> ParseScript(std::istream& in, const std::string& origin);
+
+/// A drive line's states are measured after this long (or half the line, if shorter) [s]:
+/// the transient after a command change is left out, as in umv eval --driving.
+inline constexpr double kDriveSettleS = 1.0;
 
 /// Exit codes of RunScript and RunCommands (those of the umv CLI).
 inline constexpr int kScriptOk = 0;

@@ -65,7 +65,7 @@ struct WheelActuatorParams {
 
 struct ActuatorParams {
   PositionActuatorParams upper_body{1500.0, 80.0, 150.0, 20.0, 0.0, 2.5, 1.0};
-  PositionActuatorParams lower_body{1500.0, 80.0, 150.0, 20.0, 0.0, 1.25, 0.5};
+  PositionActuatorParams lower_body{1500.0, 80.0, 200.0, 20.0, 0.0, 1.25, 0.5};
   PositionActuatorParams fork{60.0, 3.0, 15.0, 8.0, -0.7, 0.7, 0.0};
   WheelActuatorParams rear_wheel;
 };

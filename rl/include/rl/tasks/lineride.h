@@ -63,6 +63,12 @@ struct PrivilegedObs {
   static constexpr int kSize = 15;
 };
 
+/// The left-right mirror of the LineRides observation and action (y -> -y): the fork's
+/// angle, rate and action, the base's roll and yaw rates, gravity's y, the yaw-rate command,
+/// x_stunt's y and the heading's sine change sign; the boing joints and the rear wheel turn
+/// about y and keep theirs. For a robot whose third joint is its steering (the UMV's order).
+MirrorSymmetry LineRidesMirror(bool heading, bool baseline);
+
 /// Reward terms, logged separately per episode.
 enum RewardTerm : int {
   kLineTerm,
@@ -81,6 +87,7 @@ enum RewardTerm : int {
   kTerminationTerm,
   kForkTargetLimitTerm,  ///< the fork target beyond the fork's stops (not in the paper)
   kSpeedErrorTerm,       ///< |v - v_cmd| in driving mode (not in the paper)
+  kYawRateErrorTerm,     ///< |w - w_cmd| in driving mode (not in the paper)
   kNumRewardTerms,
 };
 /// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
@@ -159,13 +166,23 @@ class LineRideEnv final : public Env {
   void LoadState(BinaryReader& in) override;
   /// Curriculum: the stunt at `level` (StuntAtLevel) from the next trigger on.
   void SetDifficulty(double level) override;
+  /// options.auto_trigger from now on (the runner's driving phase and driving-only share).
+  void SetStuntsEnabled(bool on) override { options_.auto_trigger = on; }
+  /// The left-right mirror of the driving mode (LineRidesMirror), gated by the mode flag.
+  std::optional<MirrorSymmetry> Mirror() const override;
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
   bool TriggerStunt();
-  /// Whether episode.trigger_min_speed lets a stunt be triggered now: the speed command and
-  /// the base's forward speed are both at least it. The training trigger and umv eval wait
-  /// for it after t_switch; TriggerStunt (deployment) does not ask.
+  /// Whether the trigger gate lets a stunt start now: the speed command and the base's forward
+  /// speed are both at least episode.trigger_min_speed, the yaw-rate command and the yaw rate
+  /// within episode.trigger_max_yaw_rate, the speed within episode.trigger_speed_tolerance of
+  /// its command. Requested stunts wait for it; TriggerStunt (deployment) does not ask.
   bool TriggerReady() const;
+  /// Asks for a stunt (training at t_switch, umv eval): with automatic commands and an
+  /// episode.approach_speed, the approach command comes now; the stunt starts at the first
+  /// step the gate allows. False, and nothing changes, unless driving with none requested.
+  bool RequestStunt();
+  bool stunt_requested() const { return stunt_requested_; }
   /// Sets the driving command (deployment; used when options.auto_commands is false).
   void SetCommand(const DrivingCommand& command);
   /// Switches to another stunt for the next trigger (deployment with one policy per stunt).
@@ -204,8 +221,8 @@ class LineRideEnv final : public Env {
 
  private:
   void SampleCommands(bool all);
-  // TriggerReady with the base's forward speed already measured (the env step has it)
-  bool TriggerAllowed(double forward_speed) const;
+  // TriggerReady with the base's forward speed and yaw rate already measured (the step has them)
+  bool TriggerAllowed(double forward_speed, double yaw_rate) const;
   void StartStunt();
   void ApplyLevel(double level);
   void EndStunt(bool success, StuntFailure failure, int waypoint, int key, double theta);
@@ -245,6 +262,8 @@ class LineRideEnv final : public Env {
   double time_ = 0.0;
   int steps_ = 0;
   DrivingCommand command_;
+  bool standing_ = false;  // the speed command is a track-stand (commands.standing_share)
+  bool stunt_requested_ = false;  // RequestStunt: the stunt starts once the gate allows
   double next_speed_ = 0.0, next_yaw_rate_ = 0.0, next_posture_ = 0.0;  // resample times [s]
   double next_switch_ = 0.0, next_kick_ = 0.0;
   double trigger_time_ = 0.0;
