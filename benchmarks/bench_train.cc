@@ -22,8 +22,11 @@ rl::TrainConfig DefaultConfig() {
   return c;
 }
 
+// state.range(0): 1 = configs/train.yaml as it is; 0 = the same without the symmetry loss
+// (ppo.symmetry_coef 0), for its cost side by side
 void BM_TrainIteration(benchmark::State& state) {
-  const rl::TrainConfig config = DefaultConfig();
+  rl::TrainConfig config = DefaultConfig();
+  if (state.range(0) == 0) config.ppo.symmetry_coef = 0.0;
   const auto dir = std::filesystem::temp_directory_path() / "umv_bench_train";
   std::filesystem::remove_all(dir);
   rl::OnPolicyRunner runner(config, std::string(UMV_SOURCE_DIR) + "/stunts/minihop.yaml",
@@ -55,7 +58,13 @@ void BM_TrainIteration(benchmark::State& state) {
   state.counters["env_only_steps_per_s"] = env_steps * envs.num_envs() / seconds;
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_TrainIteration)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(8);
+BENCHMARK(BM_TrainIteration)
+    ->ArgName("symmetry")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(8);
 
 }  // namespace
 

@@ -10,15 +10,20 @@ task:
   episode:
     length_s: 20                         # [s] episode length
     switch_s:
-      min: 2                             # [s] driving time before a stunt is triggered (t_switch), lower end
-      max: 5                             # [s] driving time before a stunt is triggered (t_switch), upper end
+      min: 3                             # [s] driving time before a stunt is triggered (t_switch), lower end
+      max: 8                             # [s] driving time before a stunt is triggered (t_switch), upper end
     stunt_timeout_s: 8                   # [s] a stunt not finished by then fails
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
       max: 1.5                           # [m/s] forward speed at reset, upper end
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
     settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
-    trigger_min_speed: -10               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
+    trigger_min_speed: 0.5               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
+    trigger_max_yaw_rate: 0.3            # [rad/s] ... and while the yaw-rate command and the yaw rate are within +-this (ours; 10 = any)
+    trigger_speed_tolerance: 0.3         # [m/s] ... and while the forward speed is within this of the speed command (ours; 10 = any)
+    approach_speed:
+      min: 0.8                            # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), lower end
+      max: 1.5                           # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), upper end
   commands:
     speed:
       min: -1                            # [m/s] forward speed command, lower end
@@ -38,15 +43,18 @@ task:
     posture_interval:
       min: 3                             # [s] posture command resampling interval, lower end
       max: 10                            # [s] posture command resampling interval, upper end
+    standing_share: 0.15                   # [-] share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)
   rewards:
     line: 10                             # [1/m] guideline tracking: -(change of distance to the goal)
     key_orientation: 5                   # [-] position-based key orientation: exp(-theta) on reaching its waypoint
     sequence_orientation: 1              # [1/rad] sequence-based key orientation: -(change of theta)
     stunt_success: 10                    # [-] once per finished stunt (not in the paper; see README)
-    speed_tracking: 3                    # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
+    speed_tracking: 10                   # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
     speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
     speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
-    yaw_rate_tracking: 3                 # [1/s] exp(-|w - w_cmd|^2)
+    yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
+    yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
+    yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
@@ -56,7 +64,7 @@ task:
     speed_limit: -3                      # [s/m^2] max(v - threshold, 0)^2
     speed_limit_threshold: 2             # [m/s] speed penalty starts here
     stunt_speed_limit_threshold: 100     # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
-    termination: 0                       # [-] once on a failure termination
+    termination: -20                     # [-] once on a failure termination
     fork_target_limit: 0                 # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
   randomization:
     mass:
@@ -112,7 +120,8 @@ ppo:
   actor_hidden: [64, 64]               # [-] actor hidden layer sizes (ELU)
   critic_hidden: [64, 64]              # [-] critic hidden layer sizes (ELU)
   init_noise_std: 1                      # [-] initial action standard deviation
-  max_noise_std: 1.5                     # [-] action standard deviation upper bound
+  max_noise_std: 1                       # [-] action standard deviation upper bound
+  final_max_noise_std: 0.2               # [-] that bound at the run's last iteration, falling linearly from max_noise_std (ours; 0 = constant)
   min_noise_std: 0                       # [-] action standard deviation lower bound, 0 = none
   steps_per_env: 24                      # [-] rollout steps per environment and iteration
   epochs: 5                              # [-] passes over each rollout
@@ -121,7 +130,7 @@ ppo:
   gamma: 0.99                            # [-] discount
   lambda: 0.95                           # [-] GAE lambda
   value_coef: 1                          # [-] value loss weight
-  entropy_coef: 0.005                    # [-] entropy bonus weight
+  entropy_coef: 0                        # [-] entropy bonus weight
   learning_rate: 0.001                   # [-] initial learning rate
   schedule: "adaptive"                   # [-] adaptive (from the KL) or fixed
   desired_kl: 0.01                       # [-] target KL of the adaptive schedule
@@ -132,6 +141,7 @@ ppo:
   clipped_value_loss: true               # [-] clip the value loss
   normalize_advantages: true             # [-] normalize advantages per rollout
   normalize_observations: true           # [-] empirical observation normalization
+  symmetry_coef: 1                       # [-] symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)
 
 wasabi:
   style: 3                               # [1/s] baseline: style reward weight (normalized critic output)
@@ -143,9 +153,11 @@ wasabi:
 
 runner:
   num_envs: 256                          # [-] parallel environments
-  iterations: 1500                       # [-] iterations of the run
+  iterations: 3000                       # [-] iterations of the run
   threads: 2                             # [-] worker threads
   seed: 1                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
   time_budget_s: 0                       # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt
+  driving_iterations: 0                  # [-] first phase: iterations in which no environment triggers the stunt (ours)
+  driving_share: 0.5                     # [-] share of the environments that never trigger the stunt (ours)

@@ -5,8 +5,8 @@
 # the 50 s driving test), and write the report: runs/minihop-DATE/report.txt with the JSON
 # files beside it, and the comparison with the shipped WASABI-style baselines (same seeds):
 # runs/minihop-DATE/comparison/report.html (.json, .csv).
-#   UMV_TRAIN_ITERATIONS  training iterations (default 1500: about 9M env steps, 6-10 min
-#                         on 2 cores; the shipped policy had 3000)
+#   UMV_TRAIN_ITERATIONS  training iterations (default: configs/train.yaml's 3000, 18.4M env
+#                         steps; the shipped policy's command)
 #   UMV_EVAL_EPISODES     evaluation episodes per policy (default 50, 150 stunts)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +18,7 @@ cmake --build build -j2
 umv=build/cli/umv
 run="runs/minihop-$(date +%Y%m%d-%H%M%S)"
 episodes="${UMV_EVAL_EPISODES:-50}"
-"$umv" train --stunt stunts/minihop.yaml --out "$run" --iterations "${UMV_TRAIN_ITERATIONS:-1500}"
+"$umv" train --stunt stunts/minihop.yaml --out "$run" ${UMV_TRAIN_ITERATIONS:+--iterations "$UMV_TRAIN_ITERATIONS"}
 
 report="$run/report.txt"
 {

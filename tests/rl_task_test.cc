@@ -1181,9 +1181,19 @@ TEST(TaskConfigTest, OverrideSetsItsKeysKeepsTheRestAndRefusesInputChanges) {
 }
 
 TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
-  // the task section of the shipped training configuration is the compiled-in default
-  EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task),
-            FormatTaskConfig(TaskConfig{}));
+  // the task section of the shipped training configuration is the compiled-in default (the
+  // paper's task) with the driving recipe of ours on top (docs/training.md, "Driving commands")
+  TaskConfig recipe;
+  recipe.episode.trigger_min_speed = 0.5;
+  recipe.episode.trigger_max_yaw_rate = 0.3;
+  recipe.episode.trigger_speed_tolerance = 0.3;
+  recipe.episode.approach_speed = {0.8, 1.5};
+  recipe.commands.standing_share = 0.15;
+  recipe.rewards.termination = -20.0;
+  recipe.rewards.speed_tracking = 10.0;
+  recipe.rewards.yaw_rate_tracking = 10.0;
+  recipe.episode.switch_s = {3.0, 8.0};
+  EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task), FormatTaskConfig(recipe));
   auto error = [](const std::string& yaml) {
     try {
       ParseTaskConfig(yaml, "c.yaml");

@@ -140,8 +140,6 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/driftturn_heading.yaml", "policies/driftturn/stage4"},
       {"configs/driftturn_polish.yaml", "policies/driftturn"},
       {"configs/largehop_finetune.yaml", "policies/largehop"},
-      {"configs/train.yaml", "policies/minihop"},
-      {"configs/train.yaml", "policies/largehop/stage1"},
       {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
       {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
       {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
@@ -184,6 +182,34 @@ TEST(TrainTest, SameSeedSameWeightsOtherSeedDiffers) {
   EXPECT_TRUE(a == b);
   EXPECT_FALSE(a == c);
   EXPECT_TRUE(a == one_thread);  // fixed blocks: the thread count changes no bit
+}
+
+// runner.driving_iterations, runner.driving_share and ppo.final_max_noise_std (ours): no
+// stunt in the first phase, none ever in the driving share's environments, and the std bound
+// falls linearly over the run: 1.0 - 0.8 k / 4 at the k-th of 4 iterations' updates.
+TEST(TrainTest, DrivingPhaseDrivingShareAndTheStdSchedule) {
+  TrainConfig c = SmallConfig(8, 4);
+  c.runner.driving_iterations = 2;
+  c.runner.driving_share = 0.5;
+  c.ppo.init_noise_std = 1.0;
+  c.ppo.max_noise_std = 1.0;
+  c.ppo.final_max_noise_std = 0.2;
+  c.ppo.entropy_coef = 0.5;  // pushes the std up against its bound
+  OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("phase").string());
+  auto triggered = [&](int env) {
+    return static_cast<const LineRideEnv&>(r.envs().env(env)).episode().stunts_triggered;
+  };
+  for (int k = 0; k < 4; ++k) {
+    const IterationLog it = r.RunIteration();
+    EXPECT_EQ(it.driving_phase, k < 2);
+    if (k < 2) EXPECT_EQ(it.stunts_triggered, 0);
+    EXPECT_NEAR(r.ppo().max_noise_std(), 1.0 - 0.8 * k / 4.0, 1e-12);
+    EXPECT_LE(r.ppo().model().log_std.array().exp().maxCoeff(), r.ppo().max_noise_std() * (1 + 1e-6));
+    for (int e = 0; e < 4; ++e) EXPECT_EQ(triggered(e), 0) << "driving-only env " << e;
+  }
+  int later = 0;
+  for (int e = 4; e < 8; ++e) later += triggered(e);
+  EXPECT_GT(later, 0);  // the other half triggers after the phase (stunts every 0.2-0.4 s)
 }
 
 TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {

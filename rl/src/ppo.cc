@@ -42,6 +42,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "critic_hidden", &c.critic_hidden, 1, 4096, "-", "critic hidden layer sizes (ELU)"});
   f.push_back({p + "init_noise_std", &c.init_noise_std, 1e-3, 10.0, "-", "initial action standard deviation"});
   f.push_back({p + "max_noise_std", &c.max_noise_std, 1e-3, 100.0, "-", "action standard deviation upper bound"});
+  f.push_back({p + "final_max_noise_std", &c.final_max_noise_std, 0.0, 100.0, "-", "that bound at the run's last iteration, falling linearly from max_noise_std (ours; 0 = constant)"});
   f.push_back({p + "min_noise_std", &c.min_noise_std, 0.0, 100.0, "-", "action standard deviation lower bound, 0 = none"});
   f.push_back({p + "steps_per_env", &c.steps_per_env, 1, 10000, "-", "rollout steps per environment and iteration"});
   f.push_back({p + "epochs", &c.epochs, 1, 100, "-", "passes over each rollout"});
@@ -147,7 +148,8 @@ Ppo::Ppo(int num_envs, int num_obs, int num_privileged, int num_actions, const P
       actor_adam_(model_.actor.num_params()),
       critic_adam_(model_.critic.num_params()),
       std_adam_(num_actions),
-      lr_(config.learning_rate) {
+      lr_(config.learning_rate),
+      max_noise_std_(config.max_noise_std) {
   KeepLargeBlocksInTheHeap();
   const auto cap = static_cast<std::size_t>(config.steps_per_env) * static_cast<std::size_t>(num_envs);
   obs_.resize(cap * static_cast<std::size_t>(num_obs));
@@ -512,7 +514,7 @@ PpoStats Ppo::Update() {
       critic_adam_.Step(model_.critic.params(), loss.critic_grad, lr);
       std_adam_.Step(std::span<float>(model_.log_std.data(), static_cast<std::size_t>(model_.log_std.size())),
                      loss.log_std_grad, lr);
-      const float max_log_std = static_cast<float>(std::log(config_.max_noise_std));
+      const float max_log_std = static_cast<float>(std::log(max_noise_std_));
       model_.log_std = model_.log_std.array().min(max_log_std);
       if (config_.min_noise_std > 0.0)
         model_.log_std = model_.log_std.array().max(static_cast<float>(std::log(config_.min_noise_std)));

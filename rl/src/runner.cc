@@ -324,6 +324,11 @@ IterationLog OnPolicyRunner::RunIteration() {
     }
   }
   ppo_->ComputeReturns(envs_->obs(), envs_->privileged());
+  const PpoConfig& pc = config_.ppo;
+  if (pc.final_max_noise_std > 0.0)  // the std bound's schedule, from the iteration alone
+    ppo_->set_max_noise_std(pc.max_noise_std + (pc.final_max_noise_std - pc.max_noise_std) *
+                                                   std::min(1.0, static_cast<double>(iteration_) /
+                                                                     config_.runner.iterations));
   const auto t1 = Clock::now();
   log.ppo = ppo_->Update();
   if (critic_) {

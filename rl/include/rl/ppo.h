@@ -32,6 +32,10 @@ struct PpoConfig {
   /// bonus on a task that pays nothing yet drives the std up without limit: clipped actions
   /// turn bang-bang random, and the mean action (what umv eval runs) learns nothing.
   double max_noise_std = 1.5;
+  /// With a value > 0, the upper bound falls linearly from max_noise_std at the first
+  /// iteration to this at the run's last (ours): exploration for the stunt early, fine
+  /// control for driving late; 0 = a constant bound [-].
+  double final_max_noise_std = 0.0;
   /// Lower bound of the action std, applied after every update [-]; 0 = none. A fine-tune
   /// (umv train --init-from) of a policy whose std has collapsed explores again from it.
   double min_noise_std = 0.0;
@@ -140,6 +144,9 @@ class Ppo {
   const ActorCritic& model() const { return model_; }
   double learning_rate() const { return lr_; }
   void set_learning_rate(double lr) { lr_ = lr; }
+  /// The action std's upper bound from now on (the runner's schedule); max_noise_std at the start.
+  void set_max_noise_std(double s) { max_noise_std_ = s; }
+  double max_noise_std() const { return max_noise_std_; }
   Rng& rng() { return rng_; }
   int num_envs() const { return num_envs_; }
 
@@ -197,6 +204,7 @@ class Ppo {
   ActorCritic model_;
   Adam actor_adam_, critic_adam_, std_adam_;
   double lr_;
+  double max_noise_std_;
 
   // rollout storage, time-major; normalized observations
   int step_ = 0;
