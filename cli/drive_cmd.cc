@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "security_options.h"
 #include "common/fields.h"
@@ -209,7 +211,7 @@ void RunDrive(const DriveOptions& o) {
     for (const service::ServiceEvent& e : client.TakeEvents()) {
       if (e.kind == service::ServiceEvent::Kind::kResult) {
         const auto& r = e.result;
-        last_result = r.success() ? fmt::format("{} success: apex {:.2f} m, {:.2f} m airborne",
+        last_result = r.success() ? fmt::format("{} success: apex {:.2f} m, {:.2f} m long",
                                                 r.stunt(), r.apex_height(), r.airborne_length())
                                   : fmt::format("{} failed: {}", r.stunt(), r.failure_reason());
       } else if (e.status.kind() == linerides::STATUS_REJECTED ||
@@ -225,14 +227,23 @@ void RunDrive(const DriveOptions& o) {
                                  ? fmt::format("{} wp {}/{}", s->active_stunt(),
                                                s->waypoint_index(), s->waypoint_total())
                                  : "driving";
-    const std::string line = fmt::format(
-        "t {:7.2f} s  cmd v {:+.1f} w {:+.1f} rho {:.2f} | v {:+.2f} w {:+.2f} z {:.2f} {} | {} {}",
-        s ? s->sim_time() : 0.0, speed, yaw, rho, s ? service::ForwardSpeed(*s) : 0.0,
-        s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0, mode, last_result,
-        last_note.empty() ? "" : "| " + last_note);
-    // one line redrawn in place: cut to the terminal's width (a longer one would wrap and
-    // scroll a new line at every redraw)
-    fmt::print("\r\033[K{}", line.substr(0, TerminalColumns() - 1));
+    // one line redrawn in place, as wide as the terminal allows: the parts in this order,
+    // each whole or not at all (a longer line would wrap and scroll at every redraw)
+    const std::vector<std::string> parts = {
+        fmt::format("t {:.1f}", s ? s->sim_time() : 0.0),
+        fmt::format("cmd v {:+.1f} w {:+.1f} rho {:.2f}", speed, yaw, rho),
+        fmt::format("v {:+.2f} w {:+.2f} z {:.2f}", s ? service::ForwardSpeed(*s) : 0.0,
+                    s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0),
+        last_result, mode, last_note};
+    const std::size_t width = TerminalColumns() - 1;
+    std::string line;
+    for (const std::string& part : parts) {
+      if (part.empty()) continue;
+      const std::string next = line.empty() ? part : line + " | " + part;
+      if (next.size() > width) break;
+      line = next;
+    }
+    fmt::print("\r\033[K{}", line.substr(0, width));
     std::fflush(stdout);
   }
   client.SendDrive(0.0, 0.0, rho, rho);  // leave the robot standing

@@ -51,7 +51,10 @@ DrivingScore Evaluate(const Policy& policy, const TrainConfig& config, int episo
 TEST(LearningTest, DrivingModeImprovesTimeBeforeAFallAndReturn) {
   const char* seed_env = std::getenv("UMV_LEARNING_SEED");
   const int seed = seed_env != nullptr ? std::atoi(seed_env) : 1;
-  TrainConfig config = LoadTrainConfig("configs/train.yaml");
+  // the paper's task (the compiled-in defaults): configs/train.yaml's driving recipe is
+  // tuned for 3000 iterations (its std schedule spans them) and is checked by the shipped
+  // policies instead
+  TrainConfig config;
   config.runner.driving_only = true;
   config.runner.num_envs = 256;
   config.runner.iterations = 150;

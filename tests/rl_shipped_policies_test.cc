@@ -79,6 +79,23 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     // the mean measured speed of a leg is off its command by at most the mean |error|
     for (const DrivingLegResult& l : d.legs)
       EXPECT_LE(std::abs(l.mean_speed - l.leg.speed), l.speed_error + 1e-12) << l.leg.name;
+    // a policy trained with the driving recipe (configs/train.yaml) obeys its commands, a
+    // regression guard: the forward legs within 0.25 m/s, the +-1 rad/s turns within 0.4 rad/s
+    // (the shipped MiniHops: 0.10 and 0.31-0.35 rad/s in 150 tests), left and right alike
+    if (ParseTrainConfig(policy.config_yaml, path.string()).ppo.symmetry_coef > 0.0) {
+      double left = 0.0, right = 0.0;
+      for (const DrivingLegResult& l : d.legs) {
+        if (l.leg.speed > 0.0) {
+          EXPECT_LT(l.speed_error, 0.25) << l.leg.name;
+        }
+        if (std::abs(l.leg.yaw_rate) == 1.0) {
+          EXPECT_LT(l.yaw_rate_error, 0.4) << l.leg.name;
+        }
+        if (l.leg.yaw_rate == 1.0) left = l.mean_yaw_rate;
+        if (l.leg.yaw_rate == -1.0) right = l.mean_yaw_rate;
+      }
+      EXPECT_NEAR(left, -right, 0.2 * std::max(left, -right));
+    }
   }
 }
 

@@ -483,7 +483,7 @@ TEST(LineRideEnvTest, MirroredCommandsAndActionsGiveMirroredObservationsAndEqual
     const double lean = -std::atan(1.5 * 0.8 / 9.81);
     const float fork = static_cast<float>(
         std::clamp((-5.0 * (roll - lean) - 0.5 * roll_rate + 0.8 * 0.8 / 1.5) / 0.5, -1.2, 1.2));
-    const std::vector<float> act = {0.2f * std::sin(0.1f * i), -0.1f, fork, 0.75f};
+    const std::vector<float> act = {0.2f * std::sin(0.1f * static_cast<float>(i)), -0.1f, fork, 0.75f};
     std::vector<float> act_m = act;
     for (std::size_t k = 0; k < act.size(); ++k) act_m[k] *= m.action_sign[k];
     const EnvStep sa = a->Step(act), sb = b->Step(act_m);
@@ -743,7 +743,9 @@ TEST(LineRideEnvTest, ApproachCommandComesWhenAStuntIsDueAndTheGateWaitsForTrack
   while (env->mode() == Mode::kDriving && steps < 200) {
     ASSERT_FALSE(env->Step(ride).done());
     ++steps;
-    if (env->mode() == Mode::kDriving) EXPECT_FALSE(env->TriggerReady() && steps > 1) << steps;
+    if (env->mode() == Mode::kDriving) {
+      EXPECT_FALSE(env->TriggerReady()) << steps;  // the step would have started it
+    }
   }
   ASSERT_EQ(env->mode(), Mode::kStunt);
   EXPECT_FALSE(env->stunt_requested());

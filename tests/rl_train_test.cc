@@ -202,7 +202,9 @@ TEST(TrainTest, DrivingPhaseDrivingShareAndTheStdSchedule) {
   for (int k = 0; k < 4; ++k) {
     const IterationLog it = r.RunIteration();
     EXPECT_EQ(it.driving_phase, k < 2);
-    if (k < 2) EXPECT_EQ(it.stunts_triggered, 0);
+    if (k < 2) {
+      EXPECT_EQ(it.stunts_triggered, 0);
+    }
     EXPECT_NEAR(r.ppo().max_noise_std(), 1.0 - 0.8 * k / 4.0, 1e-12);
     EXPECT_LE(r.ppo().model().log_std.array().exp().maxCoeff(), r.ppo().max_noise_std() * (1 + 1e-6));
     for (int e = 0; e < 4; ++e) EXPECT_EQ(triggered(e), 0) << "driving-only env " << e;

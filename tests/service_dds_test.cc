@@ -190,6 +190,35 @@ TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
   EXPECT_GE(res["trigger_time"].get<double>(), 3.0);  // after the 3 s drive
 }
 
+// The robot obeys its driving commands over DDS: `umv client` measures, for each drive line,
+// the speed and yaw rate in the states after its first second, and they must follow each
+// command within the driving floors (0.25 m/s, 0.3 rad/s): riding, standing, turning left
+// and right alike. (Backing up is not learned yet: docs/training.md, "Driving commands".)
+TEST_F(ServiceTest, DrivingCommandsAreFollowedWithinTheFloors) {
+  Start(10.0);
+  const umv_test::UmvRun r = RunScript(
+      "drive 1.0 0 for 2    # up to speed (not measured)\n"
+      "drive 1.0 0 for 5\ndrive 0 0 for 5\n"
+      "drive 1.5 0 for 2    # up to speed again (not measured)\n"
+      "drive 1.5 1 for 5\ndrive 1.5 -1 for 5\n");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  std::vector<nlohmann::json> legs;
+  for (const nlohmann::json& j : JsonLines(r.out))
+    if (j["type"] == "drive" && j["line"] != 1 && j["line"] != 4) legs.push_back(j);  // not the run-ups
+  ASSERT_EQ(legs.size(), 4u) << r.out;
+  for (const nlohmann::json& leg : legs) {
+    SCOPED_TRACE(leg.dump());
+    EXPECT_GT(leg["states"].get<int>(), 20);
+    EXPECT_LT(leg["speed_error"].get<double>(), 0.25);
+    EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.3);
+  }
+  // left and right alike: the two turns' yaw rates within 20% of each other
+  const double left = legs[2]["yaw_rate_mean"].get<double>(), right = legs[3]["yaw_rate_mean"].get<double>();
+  EXPECT_GT(left, 0.0);
+  EXPECT_LT(right, 0.0);
+  EXPECT_NEAR(left, -right, 0.2 * std::max(left, -right));
+}
+
 // The DriftTurn policy observes its heading, MiniHop's does not: one service runs both, and
 // the MiniHop policy still hops on the leading 25 numbers of the heading observation.
 TEST_F(ServiceTest, PoliciesWithAndWithoutTheHeadingServeSideBySide) {

@@ -2,7 +2,7 @@
 """umv drive in a pseudo-terminal against a real umv serve: ten 'w' presses set the speed
 command to 1.0 m/s, '1' triggers the first stunt (MiniHop), and the live status line shows
 the command, the robot speed and the stunt's successful result; 'q' quits with code 0. The
-terminal is 72 columns wide: the status line is redrawn in place, cut to 71 characters,
+terminal is 110 columns wide: the status line is redrawn in place within 109 characters,
 never wrapping to a new line.
 Usage (from the repository root): drive_pty_test.py UMV"""
 import fcntl
@@ -17,7 +17,7 @@ import sys
 import termios
 import time
 
-COLUMNS = 72
+COLUMNS = 110
 
 umv = sys.argv[1]
 domain = str(224 + os.getpid() % 4)
