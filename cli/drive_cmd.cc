@@ -236,14 +236,13 @@ void RunDrive(const DriveOptions& o) {
                     s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0),
         last_result, mode, last_note};
     const std::size_t width = TerminalColumns() - 1;
-    std::string line;
-    for (const std::string& part : parts) {
-      if (part.empty()) continue;
-      const std::string next = line.empty() ? part : line + " | " + part;
-      if (next.size() > width) break;
-      line = next;
+    std::string line = parts.front().substr(0, width);  // the time, cut only in a tiny terminal
+    for (std::size_t k = 1; k < parts.size(); ++k) {
+      if (parts[k].empty()) continue;
+      if (line.size() + 3 + parts[k].size() > width) break;
+      line += " | " + parts[k];
     }
-    fmt::print("\r\033[K{}", line.substr(0, width));
+    fmt::print("\r\033[K{}", line);
     std::fflush(stdout);
   }
   client.SendDrive(0.0, 0.0, rho, rho);  // leave the robot standing

@@ -125,20 +125,18 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   DrivingOutcome out;
   out.legs.assign(sequence.size(), LegSums{});
   const double dt = env.robot().policy_dt();
-  std::vector<float> obs(static_cast<std::size_t>(env.num_obs())), privileged(
-      static_cast<std::size_t>(env.num_privileged()));
   for (std::size_t l = 0; l < sequence.size() && out.fell_leg < 0; ++l) {
     const DrivingLeg& leg = sequence[l];
     env.SetCommand(DrivingCommand{leg.speed, leg.yaw_rate, leg.posture});
     const int steps = static_cast<int>(std::lround(leg.seconds / dt));
     for (int i = 0; i < steps; ++i) {
       const bool counted = (i + 1) * dt > kDrivingSettleS;
-      double gain = 0.0;
-      if (counted) {
-        env.Observe(obs, privileged);
-        gain = RearWheelGain(policy, obs, task.actions.scale[3], params.geometry.wheel_radius);
-      }
-      if (env.Step(actor.Act(policy, env)).terminated) {
+      const std::span<const float> action = actor.Act(policy, env);
+      // on the observation the action was taken on
+      const double gain = counted ? RearWheelGain(policy, actor.obs(), task.actions.scale[3],
+                                                  params.geometry.wheel_radius)
+                                  : 0.0;
+      if (env.Step(action).terminated) {
         out.fell_leg = static_cast<int>(l);
         break;
       }

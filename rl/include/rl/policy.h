@@ -42,6 +42,8 @@ class EnvActor {
   /// (the DDS service: the paper's 25 of an environment that also observes the heading for
   /// another policy; optional inputs come after them, rl::Obs).
   std::span<const float> Act(const Policy& policy, const Env& env, bool leading = false);
+  /// The observation the last Act read (env.num_obs() numbers).
+  std::span<const float> obs() const { return obs_; }
 
  private:
   std::vector<float> obs_, privileged_;
