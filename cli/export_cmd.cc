@@ -4,9 +4,11 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <memory>
 #include <string>
 
+#include "common/fields.h"
 #include "rl/onnx_export.h"
 #include "rl/policy.h"
 
@@ -19,6 +21,11 @@ struct ExportOptions {
 };
 
 void RunExport(const ExportOptions& o) {
+  std::error_code ec;
+  if (o.out == o.policy || std::filesystem::equivalent(o.policy, o.out, ec))
+    throw common::ConfigError("umv export: " + o.out +
+                              " is the policy file itself; give the ONNX file another name, "
+                              "e.g. policy.onnx");
   const rl::Policy policy = rl::LoadPolicy(o.policy);
   rl::ExportOnnx(policy, o.out);
   fmt::print(

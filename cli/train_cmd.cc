@@ -67,7 +67,8 @@ void RunTrain(const TrainOptions& o) {
   std::string stunt = o.stunt, params_file = o.params;
   if (resuming) {
     const std::string run = common::ReadFile(dir + "/run.json", "the run description",
-                                             "is " + dir + " a run directory of umv train?");
+                                             "is " + dir + " a run directory of umv train?",
+                                             common::kTextFileLimit);
     const auto j = nlohmann::json::parse(run, nullptr, false);
     if (j.is_discarded() || !j.contains("stunt"))
       throw common::ConfigError(dir + "/run.json: not a run description (expected {\"stunt\": ...})");

@@ -2,6 +2,7 @@
 // both from the library and from the umv command line (exit code 2).
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -112,6 +113,40 @@ TEST(ParamsCliTest, MalformedFileExitsWithCodeTwoAndTheError) {
   EXPECT_EQ(RunUmv("params check umv_model/params/umv.yaml").code, 0);
   EXPECT_EQ(RunUmv("sim --scenario nosuch").code, 2);
   EXPECT_EQ(RunUmv("params check /nonexistent.yaml").code, 2);
+}
+
+// Every loader checks that its input is a regular file of a sane size before reading it: a
+// directory, a FIFO, a device and a 2 GB (sparse) file are refused with exit 2 and a message
+// naming the path, at once (timeout 20 s: a hang or a read of /dev/zero fails the case)
+TEST(LoaderCliTest, EveryLoaderRefusesWhatIsNotARegularFileOfSaneSize) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const fs::path dir = fs::temp_directory_path() / ("umv_loader_" + std::to_string(getpid()));
+  fs::create_directories(dir / "a_directory");
+  const fs::path fifo = dir / "a_fifo", huge = dir / "huge.yaml";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  { std::ofstream(huge.string()); }
+  fs::resize_file(huge, 2ull << 30);
+  const std::string out = (dir / "out").string();
+  const std::array<std::string, 8> commands = {
+      "params check {}",
+      "guideline check {}",
+      "train --stunt stunts/minihop.yaml --config {} --out " + out,
+      "train --stunt {} --out " + out,
+      "eval --policy {} --episodes 1",
+      "export --onnx {} " + out + ".onnx",
+      "client {}",
+      "replay {} --out " + out + ".html",
+  };
+  for (const std::string& input :
+       {(dir / "a_directory").string(), fifo.string(), std::string("/dev/zero"), huge.string()})
+    for (std::string c : commands) {
+      c.replace(c.find("{}"), 2, input);
+      const auto [code, stdout_text, err] = RunUmv(c + " </dev/null");
+      EXPECT_EQ(code, 2) << c << "\n" << err;
+      EXPECT_NE(err.find(input), std::string::npos) << c << "\n" << err;
+    }
+  EXPECT_FALSE(fs::exists(out));  // nothing was started
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -431,6 +431,28 @@ TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
   }
 }
 
+// rewards.posture_tracking_sigma (ours): the boing posture kernel's width,
+// exp(-|rho - rho_cmd|^2 / sigma^2), the paper's exp(-|rho - rho_cmd|^2) at the default 1 rad
+TEST(LineRideEnvTest, PostureTrackingSigmaNarrowsThePostureKernel) {
+  for (const double sigma : {1.0, 0.3}) {
+    TaskConfig c;
+    c.rewards.posture_tracking_sigma = sigma;
+    LineRideOptions o;
+    o.randomize = false;
+    o.auto_commands = false;
+    o.auto_trigger = false;
+    auto env = MakeEnv(o, c);
+    env->Reset(3);
+    env->SetCommand(DrivingCommand{1.0, 0.0, {0.9, 0.2}});  // far from the nominal posture
+    (void)env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f});
+    const auto& e = env->last_tracking().posture_error;
+    const double e2 = e[0] * e[0] + e[1] * e[1];
+    ASSERT_GT(e2, 0.01);
+    EXPECT_NEAR(env->last_terms()[kPostureTrackingTerm],
+                3.0 * std::exp(-e2 / (sigma * sigma)) * kDt, 1e-12) << sigma;
+  }
+}
+
 // commands.standing_share (ours): that share of the speed commands are track-stands (speed
 // and yaw rate 0); the rest stay uniform
 TEST(LineRideEnvTest, StandingShareAsksForTrackStandsWithNoTurning) {
@@ -752,6 +774,38 @@ TEST(LineRideEnvTest, ApproachCommandComesWhenAStuntIsDueAndTheGateWaitsForTrack
   const BaseState b = env->robot().base();
   EXPECT_NEAR(b.linear_velocity.head<2>().norm(), 1.2, 0.2 + 1e-6);
   EXPECT_GT(steps, 5);  // it had to speed up first
+}
+
+// episode.trigger_max_wait_s (ours): a due stunt whose gate stays shut starts anyway once it
+// has waited that long, so riding outside the gate cannot put it off
+TEST(LineRideEnvTest, TriggerMaxWaitStartsADueStuntWhoseGateStaysShut) {
+  for (const double wait : {0.0, 1.0}) {
+    TaskConfig c;
+    c.episode.approach_speed = {1.2, 1.2};
+    c.episode.trigger_min_speed = 0.5;
+    c.episode.trigger_max_wait_s = wait;
+    c.episode.initial_speed = {0.0, 0.0};
+    LineRideOptions o;
+    o.randomize = false;
+    auto env = MakeEnv(o, c);
+    env->Reset(13);
+    const double t_switch = env->next_switch();
+    const std::vector<float> stand = {0.0f, 0.0f, 0.0f, 0.0f};
+    double requested = -1.0;
+    while (env->mode() == Mode::kDriving && env->time() < t_switch + 3.0) {
+      ASSERT_FALSE(env->Step(stand).done()) << "fell at " << env->time();
+      if (requested < 0.0 && env->stunt_requested()) requested = env->time();
+      ASSERT_FALSE(env->TriggerReady());  // standing still: the gate is shut throughout
+    }
+    ASSERT_GE(requested, t_switch - 1e-9);
+    if (wait == 0.0) {
+      EXPECT_EQ(env->mode(), Mode::kDriving) << wait;  // it waits for the gate
+      EXPECT_TRUE(env->stunt_requested());
+    } else {
+      ASSERT_EQ(env->mode(), Mode::kStunt);
+      EXPECT_NEAR(env->time() - requested, wait, 0.5 * kDt);  // on the step the wait ran out
+    }
+  }
 }
 
 TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile) {

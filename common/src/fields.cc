@@ -194,23 +194,56 @@ std::string FormatFields(const Fields& fields, const std::string& header) {
 
 void WriteFileAtomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::trunc | std::ios::binary);
     if (!out) throw std::runtime_error(path + ": cannot write (does the folder exist and is it writable?)");
     out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": write failed (disk full?)");
+    if (!out.flush()) {
+      out.close();
+      std::filesystem::remove(tmp, ec);  // no half-written leftovers; the old file stays
+      throw std::runtime_error(path + ": write failed (disk full?); the file was left as it was");
+    }
   }
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot replace the file: " + ec.message());
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot replace the file: " + why);
+  }
 }
 
-std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint) {
+void CheckRegularFile(const std::string& path, const std::string& what, const std::string& hint,
+                      std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw ConfigError(path + ": cannot open " + what + " (" + hint + ")");
+  if (!fs::is_regular_file(st))
+    throw ConfigError(path + ": " + what + " must be a regular file, not " +
+                      (fs::is_directory(st) ? "a directory" : "a device, FIFO or socket") + " (" +
+                      hint + ")");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw ConfigError(path + ": cannot open " + what + " (" + hint + ")");
+  if (size > max_bytes)
+    throw ConfigError(path + ": " + std::to_string(size) + " bytes, more than " + what +
+                      " may have (" + std::to_string(max_bytes) + "); is this the right file?");
+}
+
+std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint,
+                     std::uintmax_t max_bytes) {
+  CheckRegularFile(path, what, hint, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open " + what + " (" + hint + ")");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  // one byte more than its size: a file that grows while it is read is seen
+  std::string text(static_cast<std::size_t>(ec ? 0 : size) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > size)
+    throw ConfigError(path + ": changed while it was read; read it again when it is written");
+  return text;
 }
 
 }  // namespace common

@@ -49,6 +49,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
                "... and while the forward speed is within this of the speed command (ours; 10 = any)"});
   AddRange(f, e + "approach_speed", c.episode.approach_speed, 0.0, 10.0, "m/s",
            "speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none)");
+  f.push_back({e + "trigger_max_wait_s", &c.episode.trigger_max_wait_s, 0.0, 1e3, "s",
+               "a due stunt starts after waiting this long for that gate, open or not (ours; 0 = it waits)"});
 
   const std::string k = prefix + "commands.";
   AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");
@@ -76,7 +78,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
   f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});
   f.push_back({r + "yaw_rate_error", &w.yaw_rate_error, -1e6, 0.0, "s/rad", "times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)"});
-  f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2)"});
+  f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2 / sigma^2)"});
+  f.push_back({r + "posture_tracking_sigma", &w.posture_tracking_sigma, 0.01, 100.0, "rad", "that sigma: 1 is the paper's kernel (ours)"});
   f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});
   f.push_back({r + "fork_velocity", &w.fork_velocity, -1e6, 0.0, "s/rad^2", "fork rate squared"});
   f.push_back({r + "contact_force", &w.contact_force, -1e6, 0.0, "1/(N^2 s)", "max(F - threshold, 0)^2"});
@@ -158,7 +161,8 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
 
 TaskConfig OverrideTask(TaskConfig task, const std::string& path) {
   const TaskConfig before = task;
-  common::ParseFields(common::ReadFile(path, "the task override", "a YAML file with a task: section"),
+  common::ParseFields(common::ReadFile(path, "the task override", "a YAML file with a task: section",
+                                        common::kTextFileLimit),
                       TaskFields(task), path, "configs/train.yaml");
   ValidateTaskConfig(task, path);
   if (task.method != before.method || task.observations.heading != before.observations.heading)

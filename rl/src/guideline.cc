@@ -206,7 +206,8 @@ class StuntReader {
     std::string text;
     try {
       text = common::ReadFile(full.string(), "the point-list file",
-                              "guideline.file is relative to the stunt file's folder");
+                              "guideline.file is relative to the stunt file's folder",
+                              common::kDataFileLimit);
     } catch (const StuntError& e) {
       Fail(path_key, e.what());
     }
@@ -634,7 +635,8 @@ double OrientationDistance(const Quat& a, const Quat& b) {
 
 StuntSpec LoadStunt(const std::string& path) {
   const std::string text =
-      common::ReadFile(path, "the stunt file", "check the path; the shipped stunts are in stunts/");
+      common::ReadFile(path, "the stunt file", "check the path; the shipped stunts are in stunts/",
+                       common::kTextFileLimit);
   const std::string dir = std::filesystem::path(path).parent_path().string();
   return ParseStunt(text, path, dir.empty() ? "." : dir);
 }

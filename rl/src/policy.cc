@@ -170,7 +170,8 @@ Policy LoadPolicy(const std::string& path) {
   if (std::filesystem::is_directory(path, ec))
     throw PolicyError(path + ": is a folder, not a policy file");
   const std::string file = common::ReadFile(
-      path, "policy file", "check the path; umv train writes policy files into its run folder");
+      path, "policy file", "check the path; umv train writes policy files into its run folder",
+      common::kDataFileLimit);
   const std::string_view bytes(file);
 
   // header: magic first, so that any other file is "not a policy file"

@@ -327,6 +327,12 @@ void WriteRecording(const std::string& path, const Recording& recording) {
 // ---- reader --------------------------------------------------------------------------------
 
 Recording ReadRecording(const std::string& path) {
+  try {
+    common::CheckRegularFile(path, "the recording", "umv eval --record FILE writes one",
+                             common::kStateFileLimit);
+  } catch (const common::ConfigError& e) {
+    throw RecordingError(e.what());
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RecordingError(path + ": cannot open the recording (check the path; umv eval --record FILE writes one)");
   Recording r;

@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 10;
+constexpr std::uint32_t kCheckpointVersion = 11;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -149,7 +149,8 @@ TrainConfig ParseTrainConfigOver(TrainConfig c, const std::string& yaml_text,
 // LoadTrainConfig's work: `chain` holds the files that lead here, to catch a cycle
 TrainConfig LoadTrainConfigFrom(const std::string& path, std::vector<std::string>& chain) {
   const std::string text =
-      common::ReadFile(path, "the training configuration", "the default is configs/train.yaml");
+      common::ReadFile(path, "the training configuration", "the default is configs/train.yaml",
+                       common::kTextFileLimit);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -503,7 +504,8 @@ void OnPolicyRunner::InitFrom(const std::string& path) { ReadCheckpoint(path, tr
 
 void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only) {
   const std::string data =
-      common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?");
+      common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?",
+                       common::kStateFileLimit);
   try {
     BinaryReader file(data);
     char magic[8];
@@ -514,8 +516,8 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     // versions 2 (before the baseline's critic), 3 (before the slip and pitch-rotation
     // metrics in the environments' state), 4 (a first layout of those), 5 (before the
     // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
-    // physics-step action delay), 8 (before episode.settle_s) and 9 (before the speed_error
-    // reward term) have the same networks: fine for --init-from
+    // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
+    // reward term) and 10 (before episode.trigger_max_wait_s) have the same networks: fine for --init-from
     const bool older = version >= 2 && version < kCheckpointVersion;
     if (version != kCheckpointVersion && !(networks_only && older))
       throw common::ConfigError(

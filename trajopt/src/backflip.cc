@@ -221,7 +221,7 @@ void ValidateBackflipProblem(const BackflipProblem& p, const std::string& origin
 
 void LoadBackflipProblem(const std::string& path, BackflipProblem& p) {
   const std::string text = common::ReadFile(path, "the trajectory optimization settings",
-                                            "configs/backflip_trajopt.yaml is an example");
+                                            "configs/backflip_trajopt.yaml is an example", common::kTextFileLimit);
   common::ParseFields(text, BackflipFields(p), path, "configs/backflip_trajopt.yaml");
   ValidateBackflipProblem(p, path);
 }

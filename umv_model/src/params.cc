@@ -124,7 +124,8 @@ UmvParams ParseParams(const std::string& yaml_text, const std::string& origin) {
 UmvParams LoadParams(const std::string& path) {
   return ParseParams(common::ReadFile(path, "the parameter file",
                                       "check the path; the default file is "
-                                      "umv_model/params/umv.yaml"),
+                                      "umv_model/params/umv.yaml",
+                                      common::kTextFileLimit),
                      path);
 }
 

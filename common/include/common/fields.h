@@ -6,6 +6,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <cstdint>
 #include <string>
 #include <variant>
 #include <vector>
@@ -43,7 +44,18 @@ std::string FormatNumber(double v);
 /// Writes a file atomically: a temporary file beside it, then a rename. Throws
 /// std::runtime_error naming the path.
 void WriteFileAtomic(const std::string& path, const std::string& text);
-/// Reads a whole file; throws ConfigError "<path>: cannot open <what> (<hint>)".
-std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint);
+/// Size limits of the files the tools read, checked before reading [bytes].
+inline constexpr std::uintmax_t kTextFileLimit = 4u << 20;     ///< YAML, JSON, scripts
+inline constexpr std::uintmax_t kDataFileLimit = 64u << 20;    ///< point lists, policies
+inline constexpr std::uintmax_t kStateFileLimit = 1024u << 20; ///< checkpoints, recordings
+
+/// Checks that `path` is a regular file (not a directory, FIFO or device) of at most
+/// `max_bytes`; throws ConfigError naming the path, what it should be, the limit and `hint`.
+void CheckRegularFile(const std::string& path, const std::string& what, const std::string& hint,
+                      std::uintmax_t max_bytes);
+/// Reads a whole file after CheckRegularFile, at most max_bytes of it (a file growing while it
+/// is read is refused); throws ConfigError "<path>: cannot open <what> (<hint>)".
+std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint,
+                     std::uintmax_t max_bytes);
 
 }  // namespace common

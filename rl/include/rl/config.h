@@ -45,6 +45,9 @@ struct EpisodeConfig {
   /// gets an approach command: a speed from this range and yaw rate 0, held until the stunt
   /// starts (ours; {0, 0} = none, the commands run on as sampled) [m/s].
   Range approach_speed{0.0, 0.0};
+  /// A stunt that is due starts after waiting this long for the gate above, open or not: the
+  /// policy cannot put it off by riding outside the gate (ours; 0 = it waits for the gate) [s].
+  double trigger_max_wait_s = 0.0;
 };
 
 /// Driving commands: value ranges and resampling intervals (paper table).
@@ -76,7 +79,8 @@ struct RewardConfig {
   double yaw_rate_tracking_sigma = 1.0;  ///< [rad/s] that sigma (the paper's kernel: 1; ours)
   /// times |w - w_cmd|, per second, in driving mode (ours; <= 0, 0 = off) [s/rad]
   double yaw_rate_error = 0.0;
-  double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2), per second
+  double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2 / sigma^2), per second
+  double posture_tracking_sigma = 1.0;  ///< [rad] that sigma (the paper's kernel: 1; ours)
   double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second
   double fork_velocity = -1e-3;       ///< times qd_fork^2, per second
   double contact_force = -1e-6;       ///< times max(F - threshold, 0)^2, per second

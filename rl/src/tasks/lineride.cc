@@ -195,6 +195,7 @@ bool LineRideEnv::TriggerAllowed(double forward_speed, double yaw_rate) const {
 bool LineRideEnv::RequestStunt() {
   if (mode_ == Mode::kStunt || stunt_requested_) return false;
   stunt_requested_ = true;
+  request_time_ = time_;
   const Range& approach = config_.episode.approach_speed;
   if (options_.auto_commands && approach.max > 0.0) {
     command_.speed = Sample(rng_, approach);
@@ -479,8 +480,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double sw = dw / w.yaw_rate_tracking_sigma;
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
       terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
+      const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
       terms_[kPostureTrackingTerm] =
-          w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1)) * dt_;
+          w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1) / sp2) * dt_;
       ++stats_.driving_steps;
       stats_.speed_error_sum += std::abs(dv);
       stats_.yaw_rate_error_sum += std::abs(dw);
@@ -492,7 +494,10 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
         ResolveSettling(false);
       } else {
         if (options_.auto_trigger && time_ >= next_switch_) RequestStunt();
-        if (stunt_requested_ && TriggerAllowed(speed, yaw_rate)) StartStunt();
+        const double wait = config_.episode.trigger_max_wait_s;
+        if (stunt_requested_ && (TriggerAllowed(speed, yaw_rate) ||
+                                 (wait > 0.0 && time_ - request_time_ >= wait - 0.5 * dt_)))
+          StartStunt();
       }
     } else if (baseline_) {
       StepBaselineStunt(b, out);
@@ -618,7 +623,7 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   out.Put(standing_);
   out.Put(stunt_requested_);
   for (double t : {next_speed_, next_yaw_rate_, next_posture_, next_switch_, next_kick_,
-                   trigger_time_, trigger_yaw_})
+                   trigger_time_, trigger_yaw_, request_time_})
     out.Put(t);
   out.PutArray(trigger_position_.data(), 3);
   out.Put(attempts_);
@@ -661,7 +666,7 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   standing_ = in.Get<bool>();
   stunt_requested_ = in.Get<bool>();
   for (double* t : {&next_speed_, &next_yaw_rate_, &next_posture_, &next_switch_, &next_kick_,
-                    &trigger_time_, &trigger_yaw_})
+                    &trigger_time_, &trigger_yaw_, &request_time_})
     *t = in.Get<double>();
   in.GetArray(trigger_position_.data(), 3);
   attempts_ = in.Get<int>();

@@ -264,6 +264,7 @@ class LineRideEnv final : public Env {
   DrivingCommand command_;
   bool standing_ = false;  // the speed command is a track-stand (commands.standing_share)
   bool stunt_requested_ = false;  // RequestStunt: the stunt starts once the gate allows
+  double request_time_ = 0.0;      // when it was requested (trigger_max_wait_s)
   double next_speed_ = 0.0, next_yaw_rate_ = 0.0, next_posture_ = 0.0;  // resample times [s]
   double next_switch_ = 0.0, next_kick_ = 0.0;
   double trigger_time_ = 0.0;
