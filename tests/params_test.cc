@@ -83,6 +83,10 @@ TEST(ParamsTest, MalformedFilesNameFileKeyAndFix) {
   EXPECT_EQ(ErrorOf("mass:\n  frame: -1\n"),
             "bad.yaml: mass.frame: -1 is out of range [0.01, 200] kg");
   EXPECT_EQ(ErrorOf("sim:\n  dt: .nan\n"), "bad.yaml: sim.dt: must be a finite number, got .nan");
+  EXPECT_EQ(ErrorOf("mass:\n  frame: 5\n  fork: 1\n  frame: 6\n"),
+            "bad.yaml: mass.frame: duplicate key; keep only one");
+  EXPECT_EQ(ErrorOf("mass:\n  frame: 5\nmass:\n  fork: 1\n"),
+            "bad.yaml: mass: duplicate key; keep only one");
   EXPECT_EQ(ErrorOf("actuators:\n  fork:\n    lower_limit: 0.5\n    upper_limit: 0.2\n"),
             "bad.yaml: actuators.fork.lower_limit (0.5) must be below upper_limit (0.2)");
   EXPECT_EQ(ErrorOf("mass: [1, 2]\n"),

@@ -432,6 +432,14 @@ TEST(TrainTest, BadCheckpointsAreNamed) {
   flipped[flipped.size() / 2] ^= 0x10;
   EXPECT_EQ(error_of(flipped), path + ": corrupted: the checksum does not match");
   EXPECT_EQ(error_of("not a checkpoint at all"), path + ": not a checkpoint of umv train");
+  EXPECT_EQ(error_of(data + "x"), path + ": corrupted: 1 byte(s) after the checksum");
+  // the header is under the checksum: an older version number does not let it through
+  std::string older = data;
+  older[8] = 10;  // the version's low byte, after the 8-byte magic
+  EXPECT_EQ(error_of(older), path + ": corrupted: the checksum does not match");
+  std::string huge_length = data;
+  huge_length[12 + 7] = 0x7f;  // the payload length's high byte: far beyond the file
+  EXPECT_EQ(error_of(huge_length), path + ": truncated: the checkpoint ends early");
   // a different network size does not fit
   TrainConfig other = SmallConfig(1, 1);
   other.ppo.actor_hidden = {16};
@@ -568,7 +576,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 10"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 11"),
               std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("umv train --init-from"), std::string::npos) << e.what();

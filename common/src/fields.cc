@@ -19,6 +19,10 @@ void Flatten(const YAML::Node& node, const std::string& prefix, const std::strin
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string name = it->first.as<std::string>();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
+    // yaml-cpp keeps the last of two equal keys; a file that says two things is refused
+    for (auto other = node.begin(); other != it; ++other)
+      if (other->first.as<std::string>() == name)
+        throw ConfigError(origin + ": " + key + ": duplicate key; keep only one");
     if (it->second.IsMap()) {
       Flatten(it->second, key, origin, out);
     } else if (it->second.IsScalar() || it->second.IsSequence()) {

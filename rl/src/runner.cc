@@ -493,7 +493,7 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   file.PutArray(kCheckpointMagic, sizeof(kCheckpointMagic));
   file.Put(kCheckpointVersion);
   file.PutString(p.data());
-  file.Put(Fnv1a64(p.data()));
+  file.Put(Fnv1a64(file.data()));  // header and payload (from version 11)
   common::WriteFileAtomic(path, file.data());
   last_checkpoint_ = iteration_;
 }
@@ -513,11 +513,22 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     if (!std::equal(magic, magic + 8, kCheckpointMagic))
       throw common::ConfigError(path + ": not a checkpoint of umv train");
     const auto version = file.Get<std::uint32_t>();
+    const std::string payload = file.GetString();
+    // the checksum covers the header too from version 11 on, the payload alone before
+    const std::string_view summed =
+        version >= 11 ? std::string_view(data).substr(0, file.position()) : payload;
+    if (file.Get<std::uint64_t>() != Fnv1a64(summed))
+      throw common::ConfigError(path + ": corrupted: the checksum does not match");
+    if (!file.done())
+      throw common::ConfigError(path + ": corrupted: " +
+                                std::to_string(data.size() - file.position()) +
+                                " byte(s) after the checksum");
     // versions 2 (before the baseline's critic), 3 (before the slip and pitch-rotation
     // metrics in the environments' state), 4 (a first layout of those), 5 (before the
     // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
     // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
-    // reward term) and 10 (before episode.trigger_max_wait_s) have the same networks: fine for --init-from
+    // reward term) and 10 (before episode.trigger_max_wait_s) have the same networks: fine
+    // for --init-from
     const bool older = version >= 2 && version < kCheckpointVersion;
     if (version != kCheckpointVersion && !(networks_only && older))
       throw common::ConfigError(
@@ -525,9 +536,6 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
           ", this build reads version " + std::to_string(kCheckpointVersion) +
           (older ? "; its networks can start a new run: umv train --init-from its run directory"
                  : ""));
-    const std::string payload = file.GetString();
-    if (file.Get<std::uint64_t>() != Fnv1a64(payload))
-      throw common::ConfigError(path + ": corrupted: the checksum does not match");
 
     BinaryReader p(payload);
     p.GetString();  // the config: the run directory's config.yaml is the one used

@@ -71,7 +71,8 @@ class BinaryReader {
   template <class T>
   std::vector<T> GetVector() {
     const auto n = Get<std::uint64_t>();
-    std::vector<T> v(n);
+    if (n > (data_.size() - pos_) / sizeof(T)) throw TruncatedError("the data ends early");
+    std::vector<T> v(n);  // (a corrupted length does not allocate beyond the data)
     GetArray(v.data(), n);
     return v;
   }
@@ -89,6 +90,7 @@ class BinaryReader {
     return s;
   }
   bool done() const { return pos_ == data_.size(); }
+  std::size_t position() const { return pos_; }
 
  private:
   void Need(std::size_t n) const {
