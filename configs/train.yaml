@@ -21,8 +21,9 @@ task:
     trigger_min_speed: 0.5               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
     trigger_max_yaw_rate: 0.3            # [rad/s] ... and while the yaw-rate command and the yaw rate are within +-this (ours; 10 = any)
     trigger_speed_tolerance: 0.3         # [m/s] ... and while the forward speed is within this of the speed command (ours; 10 = any)
+    trigger_max_wait_s: 0                # [s] a due stunt starts after waiting this long for that gate, open or not (ours; 0 = it waits)
     approach_speed:
-      min: 0.8                            # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), lower end
+      min: 0.8                           # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), lower end
       max: 1.5                           # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), upper end
   commands:
     speed:
@@ -55,7 +56,8 @@ task:
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
-    posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
+    posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
+    posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
     contact_force: -1e-06                # [1/(N^2 s)] max(F - threshold, 0)^2
