@@ -74,14 +74,22 @@ void RunTrain(const TrainOptions& o) {
       throw common::ConfigError(dir + "/run.json: not a run description (expected {\"stunt\": ...})");
     stunt = j["stunt"].get<std::string>();
     params_file = j.value("params", std::string());
+    if (!fs::exists(dir + "/checkpoint.bin"))
+      throw common::ConfigError(dir + ": no checkpoint yet (the run stopped before its first); "
+                                "start it again with umv train --stunt " + stunt +
+                                " --config " + dir + "/config.yaml --out " + dir);
     config = rl::LoadTrainConfig(dir + "/config.yaml");
   } else {
     // data-parallel: rank 0 alone checks and writes the run's files
-    if (writer && (fs::exists(dir + "/checkpoint.bin") || fs::exists(dir + "/run.json") ||
-                   fs::exists(dir + "/log.jsonl")))
+    if (writer && fs::exists(dir + "/checkpoint.bin"))
       throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
                                 " or choose another --out");
     config = rl::LoadTrainConfig(o.config);
+    // a run stopped before its first checkpoint left nothing to resume: it starts afresh
+    if (writer && fs::exists(dir + "/log.jsonl")) {
+      fmt::print("{}: a run stopped before its first checkpoint; starting afresh\n", dir);
+      fs::remove(dir + "/log.jsonl");
+    }
   }
   // command-line overrides of the common knobs
   auto& r = config.runner;

@@ -632,5 +632,32 @@ TEST(TrainCliTest, SigtermCheckpointsAndResumeContinues) {
   EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml").code, 2);  // --out missing
 }
 
+// A run stopped before its first checkpoint (SIGKILL: no checkpoint on the way out) has
+// nothing to resume: --resume says how to start it again, and --out into it starts afresh
+TEST(TrainCliTest, ARunWithoutACheckpointIsStartedAgainNotStuck) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const fs::path dir = FreshDir("no_checkpoint");
+  (void)RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string() +
+               " --envs 16 --iterations 100000 --checkpoint-every 100000 --seed 5 & pid=$!; "
+               "sleep 3; kill -KILL $pid; wait $pid");
+  ASSERT_TRUE(fs::exists(dir / "run.json"));
+  ASSERT_FALSE(fs::exists(dir / "checkpoint.bin"));
+  const auto resumed = RunUmv("train --resume " + dir.string());
+  EXPECT_EQ(resumed.code, 2);
+  EXPECT_NE(resumed.err.find("no checkpoint yet"), std::string::npos) << resumed.err;
+  EXPECT_NE(resumed.err.find("--config " + dir.string() + "/config.yaml --out " + dir.string()),
+            std::string::npos)
+      << resumed.err;
+  EXPECT_EQ(RunUmv("train --stunt stunts/minihop.yaml --config " + dir.string() +
+                   "/config.yaml --out " + dir.string() + " --iterations 2")
+                .code,
+            0);
+  std::ifstream log(dir / "log.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_EQ(lines, 2);  // the new run's log alone
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.bin"));
+}
+
 }  // namespace
 }  // namespace rl
