@@ -51,6 +51,8 @@ def main():
     ap.add_argument("name", help="folder under policies/, e.g. minihop")
     ap.add_argument("--command", required=True, help="the command line(s) that trained it")
     ap.add_argument("--note", default="", help="anything about how it was trained")
+    ap.add_argument("--checkpoint", action="store_true",
+                    help="ship checkpoint.bin too, for runs that start --init-from this policy")
     a = ap.parse_args()
     for f in ("policy.bin", "config.yaml", "log.jsonl"):
         if not os.path.exists(os.path.join(a.run, f)):
@@ -106,6 +108,9 @@ def main():
         pass
     shutil.copyfile(os.path.join(a.run, "policy.bin"), os.path.join(out, "policy.bin.tmp"))
     os.replace(os.path.join(out, "policy.bin.tmp"), os.path.join(out, "policy.bin"))
+    if a.checkpoint:
+        shutil.copyfile(os.path.join(a.run, "checkpoint.bin"), os.path.join(out, "checkpoint.bin.tmp"))
+        os.replace(os.path.join(out, "checkpoint.bin.tmp"), os.path.join(out, "checkpoint.bin"))
     atomic_write(os.path.join(out, "config.yaml"), open(os.path.join(a.run, "config.yaml")).read())
     thin = [l for l in lines if l["iteration"] % 10 == 0 or l is lines[-1]]
     atomic_write(os.path.join(out, "log.jsonl"), "".join(json.dumps(l) + "\n" for l in thin))

@@ -24,6 +24,7 @@ task:
     approach_speed:
       min: 0.8                           # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), lower end
       max: 1.5                           # [m/s] speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none), upper end
+    trigger_max_wait_s: 3                # [s] a due stunt starts after waiting this long for that gate, open or not (ours; 0 = it waits)
   commands:
     speed:
       min: -1                            # [m/s] forward speed command, lower end
@@ -55,7 +56,8 @@ task:
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
-    posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2)
+    posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
+    posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
     contact_force: -1e-06                # [1/(N^2 s)] max(F - threshold, 0)^2
