@@ -404,6 +404,21 @@ TEST(TrainTest, CurriculumPromotesOnAnEvaluationOfTheMeanAction) {
   EXPECT_EQ(rated, 2);
 }
 
+// Equal state gives equal checkpoint bytes: two runs of the same seed write the same file
+// (structs with padding are written field by field)
+TEST(TrainTest, SameSeedRunsWriteByteIdenticalCheckpoints) {
+  std::string bytes[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path dir = FreshDir("same_bytes_" + std::to_string(k));
+    OnPolicyRunner r(SmallConfig(2, 3), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+    r.Learn();
+    std::ifstream in(dir / "checkpoint.bin", std::ios::binary);
+    bytes[k].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(bytes[0].size(), 1000u);
+  EXPECT_TRUE(bytes[0] == bytes[1]);
+}
+
 TEST(TrainTest, BadCheckpointsAreNamed) {
   const fs::path dir = FreshDir("bad_checkpoint");
   OnPolicyRunner r(SmallConfig(1, 1), "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
@@ -576,7 +591,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 11"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 12"),
               std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("umv train --init-from"), std::string::npos) << e.what();

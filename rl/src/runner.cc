@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 11;
+constexpr std::uint32_t kCheckpointVersion = 12;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -527,8 +527,8 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     // metrics in the environments' state), 4 (a first layout of those), 5 (before the
     // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
     // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
-    // reward term) and 10 (before episode.trigger_max_wait_s) have the same networks: fine
-    // for --init-from
+    // reward term), 10 (before episode.trigger_max_wait_s) and 11 (stunt metrics with their
+    // padding bytes) have the same networks: fine for --init-from
     const bool older = version >= 2 && version < kCheckpointVersion;
     if (version != kCheckpointVersion && !(networks_only && older))
       throw common::ConfigError(

@@ -609,6 +609,10 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   priv(PrivilegedObs::kAirborne, robot_->Airborne() ? 1.0 : 0.0);
 }
 
+// the structs below are written as their bytes: none has padding
+static_assert(sizeof(PhysicsRandomization) == 4 * sizeof(double) + 2 * sizeof(int));
+static_assert(sizeof(DrivingCommand) == 4 * sizeof(double));
+
 void LineRideEnv::SaveState(BinaryWriter& out) const {
   robot_->SaveState(out);
   out.Put(level_);
@@ -630,7 +634,7 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   out.Put(result_recorded_);
   out.Put(settling_);
   out.Put(settle_until_);
-  out.Put(settle_metrics_);
+  PutMetrics(out, settle_metrics_);
   out.Put(style_valid_);
   out.Put(style_);
   out.Put(last_action_);
@@ -673,7 +677,7 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   result_recorded_ = in.Get<bool>();
   settling_ = in.Get<bool>();
   settle_until_ = in.Get<double>();
-  settle_metrics_ = in.Get<StuntMetrics>();
+  settle_metrics_ = GetMetrics(in);
   style_valid_ = in.Get<bool>();
   style_ = in.Get<std::array<float, StyleState::kTransition>>();
   last_action_ = in.Get<std::array<float, 4>>();

@@ -262,6 +262,33 @@ void StuntTracker::UpdateMetrics(const Vec3& x, const Quat& q, bool airborne, do
   }
 }
 
+void PutMetrics(BinaryWriter& out, const StuntMetrics& m) {
+  for (double v : {m.duration, m.apex_height, m.airborne_length, m.airborne_time,
+                   m.pitch_at_15cm_deg})
+    out.Put(v);
+  out.Put(m.pitch_at_15cm_valid);
+  for (double v : {m.mean_distance, m.max_distance, m.traveled}) out.Put(v);
+  for (int v : {m.waypoints_reached, m.waypoints_total, m.key_orientations_met}) out.Put(v);
+  for (double v : {m.final_yaw_deg, m.pitch_rotation_deg, m.rear_slip_max, m.rear_slip_distance,
+                   m.rear_slip_angle_max_deg})
+    out.Put(v);
+}
+
+StuntMetrics GetMetrics(BinaryReader& in) {
+  StuntMetrics m;
+  for (double* v : {&m.duration, &m.apex_height, &m.airborne_length, &m.airborne_time,
+                    &m.pitch_at_15cm_deg})
+    *v = in.Get<double>();
+  m.pitch_at_15cm_valid = in.Get<bool>();
+  for (double* v : {&m.mean_distance, &m.max_distance, &m.traveled}) *v = in.Get<double>();
+  for (int* v : {&m.waypoints_reached, &m.waypoints_total, &m.key_orientations_met})
+    *v = in.Get<int>();
+  for (double* v : {&m.final_yaw_deg, &m.pitch_rotation_deg, &m.rear_slip_max,
+                    &m.rear_slip_distance, &m.rear_slip_angle_max_deg})
+    *v = in.Get<double>();
+  return m;
+}
+
 void StuntTracker::SaveState(BinaryWriter& out) const {
   out.Put(active_);
   out.Put(goal_);
@@ -271,7 +298,7 @@ void StuntTracker::SaveState(BinaryWriter& out) const {
   out.Put<std::uint64_t>(key_cursor_);
   out.Put(theta_prev_);
   out.Put(theta_min_);
-  out.Put(metrics_);
+  PutMetrics(out, metrics_);
   out.Put(distance_sum_);
   out.Put(distance_count_);
   out.Put<std::uint64_t>(nearest_);
@@ -293,7 +320,7 @@ void StuntTracker::LoadState(BinaryReader& in) {
   key_cursor_ = in.Get<std::uint64_t>();
   theta_prev_ = in.Get<double>();
   theta_min_ = in.Get<double>();
-  metrics_ = in.Get<StuntMetrics>();
+  metrics_ = GetMetrics(in);
   distance_sum_ = in.Get<double>();
   distance_count_ = in.Get<int>();
   nearest_ = in.Get<std::uint64_t>();

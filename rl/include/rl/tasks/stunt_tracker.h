@@ -54,6 +54,11 @@ struct StuntMetrics {
   double rear_slip_angle_max_deg = 0.0; ///< peak atan(|lateral| / |forward|) above 0.3 m/s [deg]
 };
 
+/// StuntMetrics field by field: the struct has padding (after its bool and its last int),
+/// which a byte copy would write as whatever the memory held.
+void PutMetrics(BinaryWriter& out, const StuntMetrics& m);
+StuntMetrics GetMetrics(BinaryReader& in);
+
 /// What one policy step of stunt mode produced. Rewards are the raw terms (no weights).
 struct StuntStep {
   double line = 0.0;              ///< -(|x_t - p_goal| - |x_{t-1} - p_goal|) [m]
