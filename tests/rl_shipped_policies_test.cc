@@ -80,13 +80,19 @@ TEST(ShippedPoliciesTest, EachDoesItsStuntAndDrives) {
     for (const DrivingLegResult& l : d.legs)
       EXPECT_LE(std::abs(l.mean_speed - l.leg.speed), l.speed_error + 1e-12) << l.leg.name;
     // a policy trained with the driving recipe (configs/train.yaml) obeys its commands, a
-    // regression guard: the forward legs within 0.25 m/s, the +-1 rad/s turns within 0.4 rad/s
-    // (the shipped MiniHops: 0.10 and 0.31-0.35 rad/s in 150 tests), left and right alike
+    // regression guard: each forward leg within 0.1 m/s of the error its driving.json
+    // measured (50 tests), the +-1 rad/s turns within 0.4 rad/s (the shipped MiniHops: 0.10
+    // and 0.31-0.35 rad/s in 150 tests, LargeHop 0.09-0.11), left and right alike
     if (ParseTrainConfig(policy.config_yaml, path.string()).ppo.symmetry_coef > 0.0) {
+      const auto measured =
+          nlohmann::json::parse(std::ifstream(path.parent_path() / "driving.json"));
+      ASSERT_EQ(measured.at("legs").size(), d.legs.size());
       double left = 0.0, right = 0.0;
-      for (const DrivingLegResult& l : d.legs) {
+      for (std::size_t k = 0; k < d.legs.size(); ++k) {
+        const DrivingLegResult& l = d.legs[k];
         if (l.leg.speed > 0.0) {
-          EXPECT_LT(l.speed_error, 0.25) << l.leg.name;
+          EXPECT_LT(l.speed_error, measured["legs"][k].at("speed_error").get<double>() + 0.1)
+              << l.leg.name;
         }
         if (std::abs(l.leg.yaw_rate) == 1.0) {
           EXPECT_LT(l.yaw_rate_error, 0.4) << l.leg.name;
