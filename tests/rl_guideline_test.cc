@@ -682,10 +682,18 @@ TEST(StuntFileTest, MalformedFilesGiveTheirExactErrors) {
 
   // margin and waypoint count
   EXPECT_EQ(ErrorOf(kValid + "margin: 0\n"),
-            "bad.yaml: margin: must be > 0 [m] (a waypoint counts as reached within this "
-            "distance), got 0; 0.3 is the usual value");
-  EXPECT_NE(ErrorOf(kValid + "margin: -0.1\n").find("bad.yaml: margin: must be > 0 [m]"),
+            "bad.yaml: margin: must be > 0 and at most 10 [m] (a waypoint counts as reached "
+            "within this distance), got 0; 0.3 is the usual value");
+  EXPECT_NE(ErrorOf(kValid + "margin: -0.1\n").find("bad.yaml: margin: must be > 0 and at most"),
             std::string::npos);
+  EXPECT_NE(ErrorOf(kValid + "margin: 11\n").find("bad.yaml: margin: must be > 0 and at most"),
+            std::string::npos);
+  // huge numbers would make the line's length inf: refused where they stand
+  EXPECT_EQ(ErrorOf(kValid + "margin: 1e308\n"),
+            "bad.yaml: margin: 1e+308 is out of range [-1e4, 1e4]");
+  EXPECT_EQ(ErrorOf(kHead + "guideline:\n  type: polyline\n  points: [[0, 0, 0], [1e308, 0, 0]]\n" +
+                    kWaypoints),
+            "bad.yaml: guideline.points[1][0]: 1e+308 is out of range [-1e4, 1e4]");
   EXPECT_EQ(ErrorOf(kHead + kHermite + "waypoints: 1\n"),
             "bad.yaml: waypoints: 1 is out of range [2, 200] (10-20 is typical)");
   EXPECT_NE(ErrorOf(kHead + kHermite + "waypoints: 201\n")

@@ -33,6 +33,7 @@ constexpr double kDefaultAdvanceDeg = 20.0;    // sequence-based: target met bel
 constexpr double kDefaultToleranceDeg = 6.0;   // sequence-based: allowed growth of theta
 constexpr int kMinWaypoints = 2;
 constexpr int kMaxWaypoints = 200;
+constexpr double kMaxMagnitude = 1e4;         // [m] or [deg]: the largest number a stunt file holds
 constexpr int kMinSamples = 100;
 constexpr int kMaxSamples = 100000;
 constexpr double kSamePoint = 1e-9;  // [m] consecutive points closer than this repeat
@@ -115,6 +116,10 @@ class StuntReader {
       Fail(path, "expected a number, got " + Describe(n));
     }
     if (!std::isfinite(v)) Fail(path, "must be a finite number, got " + FormatNumber(v));
+    // metres and degrees of a stunt: nothing sane is this large, and sums of such numbers
+    // (the line's length) would overflow to inf
+    if (std::abs(v) > kMaxMagnitude)
+      Fail(path, FormatNumber(v) + " is out of range [-1e4, 1e4]");
     return v;
   }
 
@@ -255,6 +260,8 @@ class StuntReader {
       }
       if (!ok) Fail(at, "expected 3 numbers x,y,z [m], got \"" + line + "\"");
       if (!p.allFinite()) Fail(at, "must be finite numbers, got \"" + line + "\"");
+      if (p.cwiseAbs().maxCoeff() > kMaxMagnitude)
+        Fail(at, "coordinates must be within [-1e4, 1e4] m, got \"" + line + "\"");
       pts.push_back(p);
       lines.push_back(number);
     }
@@ -514,9 +521,10 @@ class StuntReader {
     s.margin = kDefaultMargin;
     if (root["margin"]) {
       s.margin = Number(root["margin"], "margin");
-      if (s.margin <= 0.0)
+      if (s.margin <= 0.0 || s.margin > 10.0)
         Fail("margin",
-             "must be > 0 [m] (a waypoint counts as reached within this distance), "
+             "must be > 0 and at most 10 [m] (a waypoint counts as reached within this "
+             "distance), "
              "got " +
                  FormatNumber(s.margin) + "; 0.3 is the usual value");
     }
