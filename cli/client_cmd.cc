@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -71,7 +72,19 @@ void AddClientCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--profile", o->client.transport.profile_xml, "Fast DDS XML profiles file")
       ->check(CLI::ExistingFile);
   cmd->add_option("--client-id", o->client.client_id,
-                  "id sent with every command; default: host-pid-random");
+                  "id sent with every command; default: host-pid-random")
+      ->check(CLI::Validator(
+          [](const std::string& id) {
+            // it travels in every command, status and result, and names the participant
+            const bool printable = std::all_of(id.begin(), id.end(), [](unsigned char c) {
+              return c >= 0x20 && c < 0x7f;
+            });
+            return id.size() <= 64 && printable
+                       ? std::string()
+                       : "at most 64 printable ASCII characters, got " +
+                             std::to_string(id.size()) + " bytes";
+          },
+          "ID"));
   cmd->add_flag("--all", o->script.all, "print every client's statuses and results");
   cmd->add_flag("--heartbeats", o->script.heartbeats, "print the heartbeat statuses too");
   cmd->add_option("--connect-timeout", o->connect_timeout_s, "wait this long for the service [s]")

@@ -153,5 +153,19 @@ TEST(LoaderCliTest, EveryLoaderRefusesWhatIsNotARegularFileOfSaneSize) {
   fs::remove_all(dir);
 }
 
+// --client-id travels in every DDS command and names the participant: a 100 KB one broke
+// discovery silently; it is refused before anything starts
+TEST(LoaderCliTest, AnOverlongClientIdIsRefused) {
+  if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
+  const auto [code, out, err] = RunUmv("client --client-id " + std::string(100000, 'a') + " -");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--client-id: at most 64 printable ASCII characters, got 100000 bytes"),
+            std::string::npos)
+      << err.substr(0, 200);
+  const auto tab = RunUmv("client --client-id \"$(printf 'bad\\tid')\" -");
+  EXPECT_EQ(tab.code, 2);
+  EXPECT_NE(tab.err.find("at most 64 printable"), std::string::npos) << tab.err;
+}
+
 }  // namespace
 }  // namespace umv
