@@ -28,7 +28,8 @@ int RunClient(const ClientOptions& o) {
   const bool from_file = o.script_path != "-";
   std::vector<service::ScriptCommand> commands;
   if (from_file) {
-    common::CheckRegularFile(o.script_path, "the script file", "one command per line, see service/README.md",
+    common::CheckRegularFile(o.script_path, "the script file",
+                             "one command per line, see service/README.md",
                              common::kTextFileLimit);
     std::ifstream in(o.script_path);
     if (!in) throw common::ConfigError(o.script_path + ": cannot open the script file");

@@ -408,6 +408,15 @@ TEST(LineRideEnvTest, SpeedErrorPullsTowardTheCommandAtAnyDistance) {
   }
 }
 
+// one driving step under a fixed command, riding straight on the rear wheel
+std::unique_ptr<LineRideEnv> OneDrivingStep(const TaskConfig& c, const DrivingCommand& command) {
+  auto env = MakeEnv(Deployment(false), c);
+  env->Reset(3);
+  env->SetCommand(command);
+  (void)env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f});
+  return env;
+}
+
 // rewards.yaw_rate_tracking_sigma and rewards.yaw_rate_error (ours): the yaw-rate kernel's
 // width and a linear pull, like the speed's
 TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
@@ -415,14 +424,7 @@ TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
     TaskConfig c;
     c.rewards.yaw_rate_tracking_sigma = sigma;
     c.rewards.yaw_rate_error = -2.0;
-    LineRideOptions o;
-    o.randomize = false;
-    o.auto_commands = false;
-    o.auto_trigger = false;
-    auto env = MakeEnv(o, c);
-    env->Reset(3);
-    env->SetCommand(DrivingCommand{1.0, -1.2, {0.5, 0.5}});
-    (void)env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f});
+    const auto env = OneDrivingStep(c, DrivingCommand{1.0, -1.2, {0.5, 0.5}});
     const double dw = env->last_tracking().yaw_rate_error;
     ASSERT_GT(dw, 1.0);  // it rides straight
     EXPECT_NEAR(env->last_terms()[kYawRateTrackingTerm],
@@ -437,14 +439,8 @@ TEST(LineRideEnvTest, PostureTrackingSigmaNarrowsThePostureKernel) {
   for (const double sigma : {1.0, 0.3}) {
     TaskConfig c;
     c.rewards.posture_tracking_sigma = sigma;
-    LineRideOptions o;
-    o.randomize = false;
-    o.auto_commands = false;
-    o.auto_trigger = false;
-    auto env = MakeEnv(o, c);
-    env->Reset(3);
-    env->SetCommand(DrivingCommand{1.0, 0.0, {0.9, 0.2}});  // far from the nominal posture
-    (void)env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f});
+    // far from the nominal posture
+    const auto env = OneDrivingStep(c, DrivingCommand{1.0, 0.0, {0.9, 0.2}});
     const auto& e = env->last_tracking().posture_error;
     const double e2 = e[0] * e[0] + e[1] * e[1];
     ASSERT_GT(e2, 0.01);

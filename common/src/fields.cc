@@ -217,8 +217,8 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   }
 }
 
-void CheckRegularFile(const std::string& path, const std::string& what, const std::string& hint,
-                      std::uintmax_t max_bytes) {
+std::uintmax_t CheckRegularFile(const std::string& path, const std::string& what,
+                                const std::string& hint, std::uintmax_t max_bytes) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
@@ -232,17 +232,16 @@ void CheckRegularFile(const std::string& path, const std::string& what, const st
   if (size > max_bytes)
     throw ConfigError(path + ": " + std::to_string(size) + " bytes, more than " + what +
                       " may have (" + std::to_string(max_bytes) + "); is this the right file?");
+  return size;
 }
 
 std::string ReadFile(const std::string& path, const std::string& what, const std::string& hint,
                      std::uintmax_t max_bytes) {
-  CheckRegularFile(path, what, hint, max_bytes);
+  const std::uintmax_t size = CheckRegularFile(path, what, hint, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open " + what + " (" + hint + ")");
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
   // one byte more than its size: a file that grows while it is read is seen
-  std::string text(static_cast<std::size_t>(ec ? 0 : size) + 1, '\0');
+  std::string text(static_cast<std::size_t>(size) + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > size)

@@ -50,8 +50,9 @@ inline constexpr std::uintmax_t kDataFileLimit = 64u << 20;    ///< point lists,
 inline constexpr std::uintmax_t kStateFileLimit = 1024u << 20; ///< checkpoints, recordings
 
 /// Checks that `path` is a regular file (not a directory, FIFO or device) of at most
-/// `max_bytes`; throws ConfigError naming the path, what it should be, the limit and `hint`.
-void CheckRegularFile(const std::string& path, const std::string& what, const std::string& hint,
+/// `max_bytes`, and returns its size; throws ConfigError naming the path, what it should be,
+/// the limit and `hint`.
+std::uintmax_t CheckRegularFile(const std::string& path, const std::string& what, const std::string& hint,
                       std::uintmax_t max_bytes);
 /// Reads a whole file after CheckRegularFile, at most max_bytes of it (a file growing while it
 /// is read is refused); throws ConfigError "<path>: cannot open <what> (<hint>)".
