@@ -1206,6 +1206,56 @@ TEST(VecEnvTest, BitIdenticalWhateverTheThreadCount) {
   EXPECT_GT(one.second, 0);  // random actions fall: auto-reset was exercised
 }
 
+// What a checkpoint stores: a VecEnv saved mid-episode and loaded into a fresh one steps on
+// bit for bit, randomization, kicks and resets included. (It failed while the fresh one created
+// its joint motors at the loaded pose: World::CreateHingeMotor.)
+TEST(VecEnvTest, SavedAndLoadedStateStepsOnBitForBit) {
+  auto make = [](int) -> std::unique_ptr<Env> {
+    return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}),
+                                         ShortStunt(), TaskConfig{}, LineRideOptions{});
+  };
+  constexpr int kEnvs = 64, kSteps = 300;  // (4 envs passed while 1 in 64 failed)
+  std::vector<float> actions(kEnvs * 4);
+  auto step = [&](VecEnv& v, int t) {
+    for (std::size_t i = 0; i < actions.size(); ++i)
+      actions[i] = static_cast<float>(0.5 * std::sin(0.37 * t + 1.3 * static_cast<double>(i)));
+    v.Step(actions);
+  };
+  VecEnv live(kEnvs, make, 1, 1234);
+  for (int t = 0; t < kSteps; ++t) step(live, t);
+  BinaryWriter saved;
+  live.SaveState(saved);
+  VecEnv loaded(kEnvs, make, 1, 1234);  // as a resumed run builds it
+  BinaryReader in(saved.data());
+  loaded.LoadState(in);
+  EXPECT_TRUE(in.done());
+  BinaryWriter again;
+  loaded.SaveState(again);
+  EXPECT_TRUE(again.data() == saved.data());  // loading then saving changes no byte
+  int dones = 0;
+  for (int t = kSteps; t < 2 * kSteps; ++t) {
+    step(live, t);
+    step(loaded, t);
+    for (auto d : live.dones()) dones += d;
+    ASSERT_EQ(live.finished().size(), loaded.finished().size());
+    for (std::size_t k = 0; k < live.finished().size(); ++k) {
+      const EpisodeStats &a = live.finished()[k], &b = loaded.finished()[k];
+      EXPECT_EQ(a.total_return, b.total_return) << "step " << t;
+      EXPECT_TRUE(a.term_sums == b.term_sums) << "step " << t;
+      EXPECT_EQ(a.speed_error_sum, b.speed_error_sum) << "step " << t;
+      EXPECT_EQ(a.yaw_rate_error_sum, b.yaw_rate_error_sum) << "step " << t;
+      EXPECT_EQ(a.length, b.length);
+    }
+    ASSERT_TRUE(std::vector<float>(live.obs().begin(), live.obs().end()) ==
+                std::vector<float>(loaded.obs().begin(), loaded.obs().end()))
+        << "step " << t;
+    ASSERT_TRUE(std::vector<float>(live.rewards().begin(), live.rewards().end()) ==
+                std::vector<float>(loaded.rewards().begin(), loaded.rewards().end()))
+        << "step " << t;
+  }
+  EXPECT_GT(dones, 0);  // resets after the load were exercised
+}
+
 // umv eval --task-override: the file's keys over the policy's task, the rest kept; the
 // policy's inputs cannot change.
 TEST(TaskConfigTest, OverrideSetsItsKeysKeepsTheRestAndRefusesInputChanges) {

@@ -8,6 +8,9 @@
 #include <limits>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
+#include "common/fields.h"
 #include "rl/evaluation.h"
 #include "rl/runner.h"
 #include "rl/tasks/lineride.h"
@@ -214,47 +217,58 @@ TEST(TrainTest, DrivingPhaseDrivingShareAndTheStdSchedule) {
   EXPECT_GT(later, 0);  // the other half triggers after the phase (stunts every 0.2-0.4 s)
 }
 
+// Every line of the log but its timings, and the policy and checkpoint files byte for byte
+std::vector<nlohmann::json> LogWithoutTimings(const fs::path& dir) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream in(dir / "log.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    for (const char* timing : {"collect_s", "update_s", "steps_per_s"}) j.erase(timing);
+    lines.push_back(j);
+  }
+  return lines;
+}
+
 TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
-  constexpr int kTotal = 5, kStopAt = 2;
+  // stopped between two checkpoints, so that the resumed run restarts from the one the stop
+  // writes; randomization (the defaults) on
+  constexpr int kTotal = 30, kStopAt = 13;
+  TrainConfig c = SmallConfig(9, kTotal);
+  c.runner.checkpoint_every = 7;
+  c.runner.num_envs = 64;  // (8 environments passed where 64 did not)
+  c.ppo.steps_per_env = 24;
+  ASSERT_TRUE(c.task.randomization.kicks && c.task.randomization.friction.enabled);
   // uninterrupted
   const fs::path full_dir = FreshDir("full");
-  OnPolicyRunner full(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
-                      full_dir.string());
+  OnPolicyRunner full(c, "stunts/minihop.yaml", umv::UmvParams{}, full_dir.string());
   full.Learn();
   // interrupted after kStopAt iterations (as Ctrl-C does: the flag is seen after an
   // iteration, a checkpoint is written), then resumed by a new runner
   const fs::path dir = FreshDir("resumed");
   {
-    OnPolicyRunner first(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
-                         dir.string());
+    OnPolicyRunner first(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
     std::atomic<bool> stop{false};
     first.Learn(&stop, [&](const IterationLog& it) {
       if (it.iteration == kStopAt) stop = true;
     });
     ASSERT_EQ(first.iteration(), kStopAt);
   }
-  OnPolicyRunner second(SmallConfig(9, kTotal), "stunts/minihop.yaml", umv::UmvParams{},
-                        dir.string());
+  OnPolicyRunner second(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
   second.Resume();
   EXPECT_EQ(second.iteration(), kStopAt);
   second.Learn();
   EXPECT_EQ(second.iteration(), kTotal);
   EXPECT_EQ(second.env_steps(), full.env_steps());
-  EXPECT_TRUE(Weights(second) == Weights(full));
-  EXPECT_EQ(second.ppo().learning_rate(), full.ppo().learning_rate());
   EXPECT_GT(full.curriculum_level(), 0.5);  // the curriculum moved during the run
-  EXPECT_EQ(second.curriculum_level(), full.curriculum_level());
-  EXPECT_TRUE(std::vector<float>(second.envs().obs().begin(), second.envs().obs().end()) ==
-              std::vector<float>(full.envs().obs().begin(), full.envs().obs().end()));
-  // the logs agree too, line for line except the timings
-  auto iterations_logged = [](const fs::path& d) {
-    std::ifstream in(d / "log.jsonl");
-    int n = 0;
-    for (std::string line; std::getline(in, line);) ++n;
-    return n;
-  };
-  EXPECT_EQ(iterations_logged(dir), kTotal);
-  EXPECT_EQ(iterations_logged(full_dir), kTotal);
+  const auto full_log = LogWithoutTimings(full_dir), resumed_log = LogWithoutTimings(dir);
+  ASSERT_EQ(full_log.size(), static_cast<std::size_t>(kTotal));
+  ASSERT_EQ(resumed_log.size(), full_log.size());
+  for (std::size_t i = 0; i < full_log.size(); ++i)
+    EXPECT_EQ(resumed_log[i].dump(), full_log[i].dump()) << "iteration " << i + 1;
+  for (const char* file : {"policy.bin", "checkpoint.bin"})
+    EXPECT_TRUE(common::ReadFile((dir / file).string(), file, "", common::kStateFileLimit) ==
+                common::ReadFile((full_dir / file).string(), file, "", common::kStateFileLimit))
+        << file;
 }
 
 TEST(TrainTest, TheBaselineResumesBitForBitCriticIncluded) {

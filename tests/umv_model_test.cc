@@ -341,6 +341,25 @@ TEST(UmvModelTest, TwoThousandStepsAreBitIdentical) {
   EXPECT_NE(first, start);
 }
 
+// A resumed run restores a mid-ride snapshot into a model built and reset as the run's was:
+// it must ride on bit for bit although its motors were never driven (World::CreateHingeMotor
+// fixes their axes at the pose of their first step).
+TEST(UmvModelTest, AFreshModelRestoredMidRideRidesOnBitForBit) {
+  UmvSim a(UmvParams{});
+  InitialState moving;
+  moving.speed = 1.2;
+  moving.yaw = 0.7;
+  a.Reset(moving);
+  RunScripted(a, 600);
+  const UmvState mid = a.Snapshot();
+  UmvSim b(UmvParams{});
+  b.Reset(moving);
+  b.Restore(mid);
+  const UmvState later = RunScripted(a, 600);
+  EXPECT_EQ(RunScripted(b, 600), later);
+  EXPECT_NE(later, mid);
+}
+
 TEST(UmvModelTest, ActionDelayAppliesThePreviousAction) {
   UmvSim sim(UmvParams{});
   Randomization r;

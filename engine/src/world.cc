@@ -2,6 +2,7 @@
 
 #include <ode/ode.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -26,9 +27,20 @@ bool Finite3(const dReal* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// Sets a body's quaternion to exactly these bits, and its rotation matrix to ODE's of them,
+// as a step leaves them. dBodySetQuaternion alone normalises, and a stepped quaternion need
+// not be a fixed point of that normalisation (the check below rounds its q . q in another
+// order than ODE does), so the values are written back into the body after it.
+void SetExactQuaternion(dBodyID body, const dReal* q) {
+  dBodySetQuaternion(body, q);  // (also marks the body's geoms moved)
+  auto* live_q = const_cast<dReal*>(dBodyGetQuaternion(body));
+  std::copy(q, q + 4, live_q);
+  dQtoR(live_q, const_cast<dReal*>(dBodyGetRotation(body)));
+}
+
 // Sets a body's quaternion so that setting it again changes no bit. ODE normalises on
 // every set, and normalising a unit quaternion can move its last bit; iterating reaches a
-// fixed point, which Snapshot() stores and Restore() reproduces exactly.
+// fixed point.
 void SetCanonicalQuaternion(dBodyID body, const dReal* q_in) {
   // already a fixed point when ODE's normalisation would scale by exactly 1 (its
   // dNormalize4 multiplies by 1/sqrt(q . q)): nothing to do
@@ -468,23 +480,32 @@ void World::SetHingeLimits(JointId j, double lo, double hi) {
   dJointSetHingeParam(id, dParamLoStop, lo);
 }
 
-void World::SetHingeMotor(JointId j, double target_rate, double max_torque, double softness) {
+void World::CreateHingeMotor(JointId j) {
   CheckJoint(j);
   auto& m = *impl_;
   auto& joint = *m.joints[static_cast<std::size_t>(j.index)];
+  ThrowUnless(joint.hinge, "World::CreateHingeMotor: joint is not a hinge");
+  if (joint.motor != nullptr) return;
+  // the motor: one axis fixed in the child's frame, driving (w_child - w_parent) . axis
+  joint.motor = dJointCreateAMotor(m.world, nullptr);
+  dJointAttach(joint.motor, m.bodies[static_cast<std::size_t>(joint.body_a)],
+               joint.body_b < 0 ? nullptr : m.bodies[static_cast<std::size_t>(joint.body_b)]);
+  dJointSetAMotorMode(joint.motor, dAMotorUser);
+  dJointSetAMotorNumAxes(joint.motor, 1);
+  dVector3 axis;
+  dJointGetHingeAxis(joint.id, axis);
+  dJointSetAMotorAxis(joint.motor, 0, 1, axis[0], axis[1], axis[2]);
+  dJointSetAMotorParam(joint.motor, dParamFMax, 0.0);  // no row until SetHingeMotor
+  dJointSetFeedback(joint.motor, &joint.motor_feedback);
+}
+
+void World::SetHingeMotor(JointId j, double target_rate, double max_torque, double softness) {
+  CheckJoint(j);
+  auto& joint = *impl_->joints[static_cast<std::size_t>(j.index)];
   ThrowUnless(joint.hinge, "World::SetHingeMotor: joint is not a hinge");
   if (joint.motor == nullptr) {
     if (max_torque <= 0) return;  // a passive hinge needs no motor row
-    // the motor: one axis fixed in the child's frame, driving (w_child - w_parent) . axis
-    joint.motor = dJointCreateAMotor(m.world, nullptr);
-    dJointAttach(joint.motor, m.bodies[static_cast<std::size_t>(joint.body_a)],
-                 joint.body_b < 0 ? nullptr : m.bodies[static_cast<std::size_t>(joint.body_b)]);
-    dJointSetAMotorMode(joint.motor, dAMotorUser);
-    dJointSetAMotorNumAxes(joint.motor, 1);
-    dVector3 axis;
-    dJointGetHingeAxis(joint.id, axis);
-    dJointSetAMotorAxis(joint.motor, 0, 1, axis[0], axis[1], axis[2]);
-    dJointSetFeedback(joint.motor, &joint.motor_feedback);
+    CreateHingeMotor(j);
   }
   dJointSetAMotorParam(joint.motor, dParamVel, target_rate);
   dJointSetAMotorParam(joint.motor, dParamFMax, max_torque);
@@ -705,18 +726,22 @@ WorldState World::Snapshot() const {
   return s;
 }
 
-void World::Restore(const WorldState& state) {
+void World::Restore(const WorldState& state) { SetState(state, true); }
+void World::Place(const WorldState& state) { SetState(state, false); }
+
+void World::SetState(const WorldState& state, bool exact) {
   auto& m = *impl_;
   ThrowUnless(state.bodies.size() == m.bodies.size(),
-              "World::Restore: snapshot has " + std::to_string(state.bodies.size()) +
+              "World::Restore: the state has " + std::to_string(state.bodies.size()) +
                   " bodies, world has " + std::to_string(m.bodies.size()));
   for (std::size_t i = 0; i < m.bodies.size(); ++i) {
     dBodyID b = m.bodies[i];
     const BodyState& in = state.bodies[i];
     dBodySetPosition(b, in.position[0], in.position[1], in.position[2]);
-    const dQuaternion q = {in.quaternion[0], in.quaternion[1], in.quaternion[2],
-                           in.quaternion[3]};
-    SetCanonicalQuaternion(b, q);
+    if (exact)
+      SetExactQuaternion(b, in.quaternion.data());
+    else
+      SetCanonicalQuaternion(b, in.quaternion.data());
     dBodySetLinearVel(b, in.linear_velocity[0], in.linear_velocity[1], in.linear_velocity[2]);
     dBodySetAngularVel(b, in.angular_velocity[0], in.angular_velocity[1],
                        in.angular_velocity[2]);

@@ -207,7 +207,7 @@ engine::WorldState UmvSim::PoseState(const InitialState& init) const {
 }
 
 void UmvSim::Reset(const InitialState& init) {
-  world_->Restore(PoseState(init));
+  world_->Place(PoseState(init));
   const auto [q_upper, q_lower] = BoingAngles(init);
   state_applied_ = {q_upper, q_lower, init.fork, init.speed / params_.geometry.wheel_radius};
   pending_ = state_applied_;
@@ -357,6 +357,10 @@ Vec3 UmvSim::CenterOfMass() const {
 UmvState UmvSim::Snapshot() const { return {world_->Snapshot(), pending_, state_applied_, hold_}; }
 
 void UmvSim::Restore(const UmvState& state) {
+  // The motors fix their axes at the pose of their first step (World::CreateHingeMotor). A
+  // model rebuilt to resume a run has been reset as the run's model was before its first
+  // step: creating them now, before the snapshot's pose, gives the run's axes.
+  for (engine::JointId j : joints_) world_->CreateHingeMotor(j);
   world_->Restore(state.world);
   pending_ = state.pending;
   state_applied_ = state.applied;

@@ -174,6 +174,12 @@ class World {
   /// `target_rate` [rad/s] with at most `max_torque` [N m]. `softness` is ODE's motor CFM,
   /// 1/damping [rad/s per N m]: 0 makes a rigid servo, 1/kd an implicit damper of gain kd.
   void SetHingeMotor(JointId j, double target_rate, double max_torque, double softness);
+  /// Creates the hinge's motor now, idle (SetHingeMotor does it on first use). ODE stores
+  /// the motor's axis in the child's frame, converted from the world frame at the pose of
+  /// this moment, so the last bits of every later step depend on that pose: a world that
+  /// restores a Snapshot() must have created its motors at the same pose as the world the
+  /// snapshot came from (umv::UmvSim::Restore).
+  void CreateHingeMotor(JointId j);
   double HingeAngle(JointId j) const;  ///< [rad]
   double HingeRate(JointId j) const;   ///< [rad/s]
   /// Torque about the hinge axis that the hinge's motor applied to the child in the last
@@ -192,23 +198,27 @@ class World {
 
   // ---- stepping and state --------------------------------------------------------------
   /// Collides, steps one dt, clears the contacts and checks the state. On kBlowUp the
-  /// state is unusable until Restore().
+  /// state is unusable until Restore() or Place().
   [[nodiscard]] StepStatus Step();
   double time() const { return time_; }
   std::int64_t steps() const { return steps_; }
   const Health& health() const { return health_; }
 
-  /// The full state. Step() keeps each body's quaternion at a fixed point of ODE's
-  /// normalisation, so Restore() of a snapshot reproduces the future bit for bit.
+  /// The full state: Restore() of a snapshot reproduces the future bit for bit (its
+  /// quaternions and rotations as the step left them, not renormalised by ODE).
   WorldState Snapshot() const;
   /// Restores a snapshot of this world in place (same bodies). Pending forces and the
   /// outputs of the last step (contact forces, ground touches) are cleared.
   void Restore(const WorldState& state);
+  /// Sets a state built by hand (an initial pose): as Restore(), but each quaternion goes to
+  /// a fixed point of ODE's normalisation first, as SetPose() does.
+  void Place(const WorldState& state);
 
   /// Maximum number of contacts one step can hold.
   static constexpr int kMaxContacts = 64;
 
  private:
+  void SetState(const WorldState& state, bool exact);
   struct Impl;
   void CheckBody(BodyId b) const;
   void CheckJoint(JointId j) const;

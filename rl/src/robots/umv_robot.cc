@@ -127,6 +127,12 @@ WheelSlip UmvRobot::DriveWheelSlip() const {
   return {w.in_contact, v.dot(w.rolling_direction), w.slip_lateral};
 }
 
+// the structs below are written as their bytes: none has padding (a padding byte would be
+// whatever the heap held, and two checkpoints of one state would differ)
+static_assert(sizeof(umv::Randomization) == 4 * sizeof(double) + 2 * sizeof(int));
+static_assert(sizeof(engine::BodyState) == 13 * sizeof(double));
+static_assert(sizeof(umv::Action) == umv::kNumActuators * sizeof(double));
+
 void UmvRobot::SaveState(BinaryWriter& out) const {
   out.Put(sim_.randomization());
   const umv::UmvState st = sim_.Snapshot();

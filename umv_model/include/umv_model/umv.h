@@ -137,7 +137,8 @@ class UmvSim {
   /// Centre of mass of the whole robot [m].
   Vec3 CenterOfMass() const;
 
-  /// The full state; Restore() of it reproduces the future bit for bit.
+  /// The full state; Restore() of it reproduces the future bit for bit, in this model or in
+  /// one built and reset as this one was before its first step (as a resumed run is).
   UmvState Snapshot() const;
   void Restore(const UmvState& state);
 
