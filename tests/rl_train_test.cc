@@ -663,6 +663,31 @@ TEST(TrainCliTest, SigtermCheckpointsAndResumeContinues) {
 
 // A run stopped before its first checkpoint (SIGKILL: no checkpoint on the way out) has
 // nothing to resume: --resume says how to start it again, and --out into it starts afresh
+// More environments than the memory left: refused with the figures and the fix before any
+// allocation or file (ODE crashed when its allocator failed), and the suggested count runs.
+TEST(TrainCliTest, EnvironmentsThatDoNotFitAreRefusedWithTheFigure) {
+  const fs::path dir = FreshDir("too_many_envs");
+  const std::string limit = "ulimit -v 1000000; ";  // 1 GB of address space
+  const auto r = umv_test::RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string() +
+                                      " --envs 16384 --iterations 1 --threads 1",
+                                  limit);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("runner.num_envs 16384 needs about 3136 MB"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("RLIMIT_AS"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+  const auto fit = r.err.find("about ", r.err.find("--envs"));
+  ASSERT_NE(fit, std::string::npos) << r.err;
+  const int suggested = std::stoi(r.err.substr(fit + 6));
+  EXPECT_GT(suggested, 1000);
+  EXPECT_LT(suggested, 16384);
+  const auto ok = umv_test::RunUmv("train --stunt stunts/minihop.yaml --out " + dir.string() +
+                                       " --envs " + std::to_string(suggested) +
+                                       " --iterations 1 --threads 1",
+                                   limit);
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  fs::remove_all(dir);
+}
+
 TEST(TrainCliTest, ARunWithoutACheckpointIsStartedAgainNotStuck) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   const fs::path dir = FreshDir("no_checkpoint");

@@ -17,15 +17,16 @@ struct UmvRun {
   std::string err;  ///< standard error
 };
 
-/// Runs `umv ARGS` through the shell (ARGS may hold shell syntax) and captures its output.
-inline UmvRun RunUmv(const std::string& args) {
+/// Runs `umv ARGS` through the shell (ARGS may hold shell syntax) and captures its output;
+/// `prefix` goes before the command (e.g. "ulimit -v 1000000; ").
+inline UmvRun RunUmv(const std::string& args, const std::string& prefix = "") {
   namespace fs = std::filesystem;
   const char* bin = std::getenv("UMV_BINARY");
   if (bin == nullptr) return {-1, "", "UMV_BINARY not set: run through ctest"};
   const std::string tag = std::to_string(getpid());
   const fs::path out = fs::temp_directory_path() / ("umv_cli_out_" + tag);
   const fs::path err = fs::temp_directory_path() / ("umv_cli_err_" + tag);
-  const std::string cmd = std::string(bin) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = prefix + std::string(bin) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   auto slurp = [](const fs::path& p) {
     std::ifstream in(p);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/memory.h"
 #include "rl/binary_io.h"
 #include "rl/evaluation.h"
 #include "rl/robots/umv_robot.h"
@@ -195,6 +196,24 @@ TaskConfig PolicyTask(const Policy& policy, const std::string& path) {
                                     : ParseTrainConfig(policy.config_yaml, path + " (its config)").task;
 }
 
+namespace {
+
+// Refuses a job whose environments and rollout storage would not fit in the memory left: ODE
+// crashes when an allocation fails. An environment (its ODE world and buffers) maps about
+// 190 KB and each rollout step of it about 256 bytes: 1024 and 4096 environments of 24 steps
+// differed by 195 KB per environment in VmPeak (88 KB in resident memory).
+void CheckEnvironmentsFit(int num_envs, int steps_per_env) {
+  const std::uint64_t per_env = 190 * 1024 + 256 * static_cast<std::uint64_t>(steps_per_env);
+  const auto available = common::AvailableMemory();
+  const std::uint64_t fit = available ? available->bytes / per_env : 0;
+  common::CheckMemoryFits(per_env * static_cast<std::uint64_t>(num_envs),
+                          "runner.num_envs " + std::to_string(num_envs),
+                          "use fewer environments (--envs; about " + std::to_string(fit) +
+                              " fit), or free memory");
+}
+
+}  // namespace
+
 OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stunt_file,
                                const umv::UmvParams& params, const std::string& dir)
     : config_(config),
@@ -207,6 +226,7 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
   const TaskConfig task = config_.task;
   const auto stunt = stunt_;
   const int first_env = comm_.rank() * r.num_envs;  // data-parallel: this rank's slice of the job
+  CheckEnvironmentsFit(r.num_envs, config_.ppo.steps_per_env);
   envs_ = std::make_unique<VecEnv>(
       r.num_envs,
       [&](int) -> std::unique_ptr<Env> {
