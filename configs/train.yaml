@@ -58,6 +58,7 @@ task:
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
     posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
+    posture_error: 0                     # [1/(rad s)] times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
     contact_force: -1e-06                # [1/(N^2 s)] max(F - threshold, 0)^2

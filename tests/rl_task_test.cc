@@ -435,6 +435,18 @@ TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
 
 // rewards.posture_tracking_sigma (ours): the boing posture kernel's width,
 // exp(-|rho - rho_cmd|^2 / sigma^2), the paper's exp(-|rho - rho_cmd|^2) at the default 1 rad
+TEST(LineRideEnvTest, PostureErrorPullsTowardTheCommandAtAnyDistance) {
+  for (const double weight : {0.0, -1.5}) {
+    TaskConfig c;
+    c.rewards.posture_error = weight;
+    const auto env = OneDrivingStep(c, DrivingCommand{1.0, 0.0, {0.9, 0.2}});
+    const auto& e = env->last_tracking().posture_error;
+    const double norm = std::hypot(e[0], e[1]);
+    ASSERT_GT(norm, 0.1);
+    EXPECT_NEAR(env->last_terms()[kPostureErrorTerm], weight * norm * kDt, 1e-12) << weight;
+    EXPECT_NEAR(env->last_terms()[kPostureTrackingTerm], 3.0 * std::exp(-norm * norm) * kDt, 1e-12);
+  }
+}
 TEST(LineRideEnvTest, PostureTrackingSigmaNarrowsThePostureKernel) {
   for (const double sigma : {1.0, 0.3}) {
     TaskConfig c;

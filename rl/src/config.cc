@@ -80,6 +80,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "yaw_rate_error", &w.yaw_rate_error, -1e6, 0.0, "s/rad", "times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)"});
   f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2 / sigma^2)"});
   f.push_back({r + "posture_tracking_sigma", &w.posture_tracking_sigma, 0.01, 100.0, "rad", "that sigma: 1 is the paper's kernel (ours)"});
+  f.push_back({r + "posture_error", &w.posture_error, -1e6, 0.0, "1/(rad s)", "times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)"});
   f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});
   f.push_back({r + "fork_velocity", &w.fork_velocity, -1e6, 0.0, "s/rad^2", "fork rate squared"});
   f.push_back({r + "contact_force", &w.contact_force, -1e6, 0.0, "1/(N^2 s)", "max(F - threshold, 0)^2"});

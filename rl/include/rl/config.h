@@ -81,6 +81,8 @@ struct RewardConfig {
   double yaw_rate_error = 0.0;
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2 / sigma^2), per second
   double posture_tracking_sigma = 1.0;  ///< [rad] that sigma (the paper's kernel: 1; ours)
+  /// times |rho - rho_cmd| (both joints), per second, in driving mode (ours; <= 0, 0 = off)
+  double posture_error = 0.0;
   double action_smoothness = -1e-4;   ///< times |a_t - a_{t-1}|^2, per second
   double fork_velocity = -1e-3;       ///< times qd_fork^2, per second
   double contact_force = -1e-6;       ///< times max(F - threshold, 0)^2, per second

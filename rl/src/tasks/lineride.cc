@@ -82,7 +82,7 @@ const std::vector<std::string>& RewardTermNames() {
       "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
       "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
       "speed_limit",   "termination",      "fork_target_limit", "speed_error",
-      "yaw_rate_error"};
+      "yaw_rate_error", "posture_error"};
   return names;
 }
 
@@ -483,6 +483,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
       terms_[kPostureTrackingTerm] =
           w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1) / sp2) * dt_;
+      terms_[kPostureErrorTerm] = w.posture_error * std::sqrt(dp0 * dp0 + dp1 * dp1) * dt_;
       ++stats_.driving_steps;
       stats_.speed_error_sum += std::abs(dv);
       stats_.yaw_rate_error_sum += std::abs(dw);
@@ -685,6 +686,10 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   stats_.total_return = in.Get<double>();
   stats_.length = in.Get<int>();
   stats_.term_sums = in.GetVector<double>();
+  if (stats_.term_sums.size() != static_cast<std::size_t>(kNumRewardTerms))
+    throw std::invalid_argument("LineRideEnv::LoadState: the state has " +
+                                std::to_string(stats_.term_sums.size()) + " reward terms, not " +
+                                std::to_string(kNumRewardTerms));
   for (int* v : {&stats_.stunts_triggered, &stats_.stunts_succeeded, &stats_.falls,
                  &stats_.driving_steps})
     *v = in.Get<int>();

@@ -88,6 +88,7 @@ enum RewardTerm : int {
   kForkTargetLimitTerm,  ///< the fork target beyond the fork's stops (not in the paper)
   kSpeedErrorTerm,       ///< |v - v_cmd| in driving mode (not in the paper)
   kYawRateErrorTerm,     ///< |w - w_cmd| in driving mode (not in the paper)
+  kPostureErrorTerm,     ///< |rho - rho_cmd| in driving mode (not in the paper)
   kNumRewardTerms,
 };
 /// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
