@@ -13,22 +13,68 @@
 namespace common {
 namespace {
 
+// "line N" of a node, for messages
+std::string LineOf(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  return m.is_null() ? "line ?" : "line " + std::to_string(m.line + 1);
+}
+
+// a key that is a list or a map, as one line of YAML, shortened for a message
+std::string FlowText(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  std::string s = e.good() ? std::string(e.c_str()) : std::string("?");
+  if (s.size() > 40) s = s.substr(0, 37) + "...";
+  return s;
+}
+
+// One flattened value, with where and how its key was written: a dotted key at the top level
+// ("geometry.wheel_radius: 0.3") and the same key in its section name one field.
+struct FlatValue {
+  YAML::Node node;
+  std::string spelling;  // e.g. "geometry.wheel_radius" or "geometry: wheel_radius"
+  std::string line;      // "line N"
+};
+
+struct FlattenContext {
+  const std::string& origin;
+  const std::string& see;
+  std::map<std::string, FlatValue>& out;
+};
+
+// the text of a map key; a list or a map ("[1, 2]: 0.2") names no field
+std::string KeyName(const YAML::Node& key, const std::string& section, const FlattenContext& c) {
+  if (key.IsSequence() || key.IsMap())
+    throw ConfigError(c.origin + ": " + LineOf(key) + ": " +
+                      (section.empty() ? "" : section + ": ") + "the key " + FlowText(key) +
+                      " is a " + (key.IsSequence() ? "list" : "map") +
+                      ", not a name; write the key's name (see " + c.see + ")");
+  return key.as<std::string>();
+}
+
 // flattens a YAML map into dotted keys; lists are errors (no field holds one)
-void Flatten(const YAML::Node& node, const std::string& prefix, const std::string& origin,
-             std::map<std::string, YAML::Node>& out) {
+void Flatten(const YAML::Node& node, const std::string& prefix, const std::string& spelt,
+             const FlattenContext& c) {
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string name = it->first.as<std::string>();
+    const std::string name = KeyName(it->first, prefix, c);
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     // yaml-cpp keeps the last of two equal keys; a file that says two things is refused
     for (auto other = node.begin(); other != it; ++other)
       if (other->first.as<std::string>() == name)
-        throw ConfigError(origin + ": " + key + ": duplicate key; keep only one");
+        throw ConfigError(c.origin + ": " + key + ": duplicate key; keep only one");
+    const std::string spelling = spelt.empty() ? name : spelt + ": " + name;
     if (it->second.IsMap()) {
-      Flatten(it->second, key, origin, out);
+      Flatten(it->second, key, spelling, c);
     } else if (it->second.IsScalar() || it->second.IsSequence()) {
-      out[key] = it->second;  // lists only fit list fields: Assign checks
+      // the same key written two ways: dotted at the top level and inside its section
+      const FlatValue here{it->second, spelling, LineOf(it->first)};
+      const auto [at, inserted] = c.out.emplace(key, here);
+      if (!inserted)
+        throw ConfigError(c.origin + ": " + key + ": duplicate key, given as " +
+                          at->second.spelling + " (" + at->second.line + ") and as " +
+                          here.spelling + " (" + here.line + "); keep only one");
     } else {
-      throw ConfigError(origin + ": " + key + ": expected a value or a section, got nothing");
+      throw ConfigError(c.origin + ": " + key + ": expected a value or a section, got nothing");
     }
   }
 }
@@ -83,6 +129,9 @@ std::string FormatNumber(double v) {
   return std::string(buf.data(), result.ptr);
 }
 
+// A key given twice is refused, also when written once dotted above its section
+// ("geometry.wheel_radius: 0.3" beside "geometry:" with "wheel_radius: 0.2"), and so is a key
+// that is a list or a map ("[1, 2]: 0.2", named with its line).
 void ParseFields(const std::string& yaml_text, const Fields& fields, const std::string& origin,
                  const std::string& see) {
   YAML::Node root;
@@ -94,12 +143,13 @@ void ParseFields(const std::string& yaml_text, const Fields& fields, const std::
   }
   if (root.IsNull()) return;  // an empty file changes nothing
   if (!root.IsMap()) throw ConfigError(origin + ": expected a map of sections at the top level");
-  std::map<std::string, YAML::Node> values;
-  Flatten(root, "", origin, values);
+  std::map<std::string, FlatValue> values;
+  Flatten(root, "", "", FlattenContext{origin, see, values});
 
   std::map<std::string, const Field*> by_key;
   for (const auto& f : fields) by_key[f.key] = &f;
-  for (const auto& [key, node] : values) {
+  for (const auto& [key, value] : values) {
+    const YAML::Node& node = value.node;
     auto it = by_key.find(key);
     if (it == by_key.end()) {
       // a section given a value or a list

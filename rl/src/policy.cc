@@ -130,6 +130,54 @@ std::string Inconsistent(const std::string& path, const std::string& what) {
   return path + ": inconsistent: " + what + "; " + std::string(kRestore);
 }
 
+// The payload of the policy file `bytes` after its header, size and checksum are checked.
+std::string_view CheckedPayload(std::string_view bytes, const std::string& path) {
+  // header: magic first, so that any other file is "not a policy file"
+  const std::size_t magic_len = std::min(bytes.size(), kMagic.size());
+  if (bytes.substr(0, magic_len) != kMagic.substr(0, magic_len))
+    throw PolicyError(path +
+                      ": not a policy file (it does not start with \"UMVPOLCY\"; "
+                      "umv train writes policy files)");
+  if (bytes.size() < kHeaderSize)
+    throw PolicyError(path + ": truncated: " + std::to_string(bytes.size()) +
+                      " bytes, shorter than the " + std::to_string(kHeaderSize) + "-byte header; " +
+                      std::string(kRestore));
+  const auto version = static_cast<std::uint32_t>(GetLe(bytes, 8, 4));
+  if (version != kPolicyFormatVersion)
+    throw PolicyError(path + ": written by format version " + std::to_string(version) +
+                      ", this build reads version " + std::to_string(kPolicyFormatVersion) +
+                      ": re-export it or use a matching build");
+  const std::uint64_t payload_size = GetLe(bytes, 12, 8);
+  const std::uint64_t available = bytes.size() - kHeaderSize;
+  if (payload_size > available || available - payload_size < kChecksumSize)
+    throw PolicyError(path + ": truncated: the header promises a " + std::to_string(payload_size) +
+                      "-byte payload and a checksum, the file has only " +
+                      std::to_string(bytes.size()) + " bytes; " + std::string(kRestore));
+  if (available - payload_size > kChecksumSize)
+    throw PolicyError(path +
+                      ": corrupted: " + std::to_string(available - payload_size - kChecksumSize) +
+                      " byte(s) after the checksum; " + std::string(kRestore));
+  const std::string_view payload = bytes.substr(kHeaderSize, payload_size);
+  if (GetLe(bytes, kHeaderSize + payload_size, 8) != Fnv1a64(payload))
+    throw PolicyError(path + ": corrupted: the checksum does not match; " + std::string(kRestore));
+  return payload;
+}
+
+// A policy with a NaN, a negative variance or a bad count would act wrongly without a sound
+// (acting does not read the count, but SavePolicy writes it back).
+void CheckNumbers(const Policy& p, const std::string& path) {
+  for (const float v : p.actor.params())
+    if (!std::isfinite(v)) throw PolicyError(Inconsistent(path, "an actor weight is not finite"));
+  if (!p.log_std.allFinite()) throw PolicyError(Inconsistent(path, "log_std is not finite"));
+  const Normalizer& n = p.normalizer;
+  if (!n.mean().allFinite() || !n.var().allFinite() || (n.var().array() < 0.0).any())
+    throw PolicyError(Inconsistent(path, "the normalizer has a non-finite mean or a bad variance"));
+  if (!std::isfinite(n.count()) || n.count() < 0.0)
+    throw PolicyError(Inconsistent(path, "the normalizer's sample count is " +
+                                             common::FormatNumber(n.count()) +
+                                             ", not a finite number >= 0"));
+}
+
 }  // namespace
 
 void SavePolicy(const Policy& policy, const std::string& path) {
@@ -172,39 +220,8 @@ Policy LoadPolicy(const std::string& path) {
   const std::string file = common::ReadFile(
       path, "policy file", "check the path; umv train writes policy files into its run folder",
       common::kDataFileLimit);
-  const std::string_view bytes(file);
-
-  // header: magic first, so that any other file is "not a policy file"
-  const std::size_t magic_len = std::min(bytes.size(), kMagic.size());
-  if (bytes.substr(0, magic_len) != kMagic.substr(0, magic_len))
-    throw PolicyError(path +
-                      ": not a policy file (it does not start with \"UMVPOLCY\"; "
-                      "umv train writes policy files)");
-  if (bytes.size() < kHeaderSize)
-    throw PolicyError(path + ": truncated: " + std::to_string(bytes.size()) +
-                      " bytes, shorter than the " + std::to_string(kHeaderSize) + "-byte header; " +
-                      std::string(kRestore));
-  const auto version = static_cast<std::uint32_t>(GetLe(bytes, 8, 4));
-  if (version != kPolicyFormatVersion)
-    throw PolicyError(path + ": written by format version " + std::to_string(version) +
-                      ", this build reads version " + std::to_string(kPolicyFormatVersion) +
-                      ": re-export it or use a matching build");
-  const std::uint64_t payload_size = GetLe(bytes, 12, 8);
-  const std::uint64_t available = bytes.size() - kHeaderSize;
-  if (payload_size > available || available - payload_size < kChecksumSize)
-    throw PolicyError(path + ": truncated: the header promises a " + std::to_string(payload_size) +
-                      "-byte payload and a checksum, the file has only " +
-                      std::to_string(bytes.size()) + " bytes; " + std::string(kRestore));
-  if (available - payload_size > kChecksumSize)
-    throw PolicyError(path +
-                      ": corrupted: " + std::to_string(available - payload_size - kChecksumSize) +
-                      " byte(s) after the checksum; " + std::string(kRestore));
-  const std::string_view payload = bytes.substr(kHeaderSize, payload_size);
-  if (GetLe(bytes, kHeaderSize + payload_size, 8) != Fnv1a64(payload))
-    throw PolicyError(path + ": corrupted: the checksum does not match; " + std::string(kRestore));
-
-  // payload
-  PayloadReader in(payload, path);
+  // the header, then the payload
+  PayloadReader in(CheckedPayload(file, path), path);
   Policy p;
   p.stunt = in.String("the stunt name");
   p.stunt_file = in.String("the stunt file name");
@@ -256,12 +273,7 @@ Policy LoadPolicy(const std::string& path) {
     throw PolicyError(Inconsistent(
         path, std::to_string(in.remaining()) + " unread bytes at the end of the payload"));
 
-  // a policy with a NaN or a negative variance would act wrongly without a sound
-  for (const float v : p.actor.params())
-    if (!std::isfinite(v)) throw PolicyError(Inconsistent(path, "an actor weight is not finite"));
-  if (!p.log_std.allFinite()) throw PolicyError(Inconsistent(path, "log_std is not finite"));
-  if (!mean.allFinite() || !var.allFinite() || (var.array() < 0.0).any())
-    throw PolicyError(Inconsistent(path, "the normalizer has a non-finite mean or a bad variance"));
+  CheckNumbers(p, path);
   return p;
 }
 

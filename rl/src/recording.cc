@@ -3,7 +3,10 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
+#include <limits>
+#include <utility>
 
 #include "common/fields.h"
 #include "rl/tasks/lineride.h"
@@ -133,7 +136,9 @@ std::string EpisodeText(const RecordedEpisode& e) {
   return o;
 }
 
-// reading: errors name the file and the line
+// reading: errors name the file and the line; the values umv never writes say how to mend it
+constexpr const char* kEdited = "(was the file edited? record it again)";
+
 struct LineReader {
   const std::string& path;
   int line = 0;
@@ -145,6 +150,11 @@ struct LineReader {
     if (it == j.end()) Fail(fmt::format("'{}' is missing", key));
     return *it;
   }
+  const json& List(const json& j, const char* key, const char* of) const {
+    const json& v = Get(j, key);
+    if (!v.is_array()) Fail(fmt::format("'{}' must be a list of {} {}", key, of, kEdited));
+    return v;
+  }
   double Number(const json& j, const char* key) const {
     const json& v = Get(j, key);
     if (!v.is_number()) Fail(fmt::format("'{}' must be a number", key));
@@ -153,12 +163,33 @@ struct LineReader {
   int Int(const json& j, const char* key) const {
     const json& v = Get(j, key);
     if (!v.is_number_integer()) Fail(fmt::format("'{}' must be an integer", key));
+    constexpr auto lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)
+                               : v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi)
+      Fail(fmt::format("'{}' is {}, beyond the integers from {} to {} {}", key, v.dump(), lo, hi,
+                       kEdited));
     return v.get<int>();
+  }
+  std::uint64_t Seed(const json& j, const char* key) const {
+    const json& v = Get(j, key);
+    if (!v.is_number_unsigned())
+      Fail(fmt::format("'{}' must be a whole number from 0 to {}, got {} {}", key,
+                       std::numeric_limits<std::uint64_t>::max(), v.dump().substr(0, 40), kEdited));
+    return v.get<std::uint64_t>();
   }
   std::string String(const json& j, const char* key) const {
     const json& v = Get(j, key);
     if (!v.is_string()) Fail(fmt::format("'{}' must be a string", key));
     return v.get<std::string>();
+  }
+  // "reached" / "met" of an attempt whose stunt has `total` waypoints or key orientations
+  int Count(const json& j, const char* key, std::size_t total, const char* of, int attempt) const {
+    const int n = Int(j, key);
+    if (n < 1 || static_cast<std::size_t>(n) > total)
+      Fail(fmt::format("'{}' is {}, but the stunt of attempt {} has {} {}{} {}", key, n, attempt,
+                       total, of, total == 0 ? "" : fmt::format(": it must be from 1 to {}", total),
+                       kEdited));
+    return n;
   }
   std::vector<double> Numbers(const json& j, const char* key, std::size_t size) const {
     const json& v = Get(j, key);
@@ -326,6 +357,184 @@ void WriteRecording(const std::string& path, const Recording& recording) {
 
 // ---- reader --------------------------------------------------------------------------------
 
+namespace {
+
+// Reads a recording line by line, in order: the header, then each episode's lines, then the
+// end line.
+class RecordingParser {
+ public:
+  explicit RecordingParser(const std::string& path) : rd_{path} { r_.path = path; }
+  // one line of the file; `last`: it is not followed by a newline
+  void Line(const std::string& text, bool last);
+  Recording Finish();
+  int line() const { return rd_.line; }
+
+ private:
+  json Parse(const std::string& text, bool last) const;
+  void Header(const json& j, const std::string& type);
+  RecordedFrame Frame(const json& j) const;
+  RecordedStunt Stunt(const json& s, double t, int attempt) const;
+  void Event(const json& j, RecordedEpisode& ep) const;
+
+  LineReader rd_;
+  Recording r_;
+  bool ended_ = false, in_episode_ = false;
+  std::size_t nb_ = 0, nj_ = 0;  // the bodies and joints of every frame
+};
+
+json RecordingParser::Parse(const std::string& text, bool last) const {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error&) {
+    rd_.Fail(last ? "the line is cut short: the recording is truncated (was it interrupted?)"
+                  : "not a JSON object");
+  } catch (const json::out_of_range&) {  // 1e309: nlohmann's "number overflow"
+    rd_.Fail(fmt::format("a number beyond the range of a double (about 1.8e308), which umv never "
+                         "writes {}", kEdited));
+  }
+}
+
+void RecordingParser::Header(const json& j, const std::string& type) {
+  if (type != "header" || !j.contains("format") || j["format"] != kRecordingFormat)
+    rd_.Fail(fmt::format("not a LineRides recording (the first line must be the header "
+                         "with \"format\":\"{}\")", kRecordingFormat));
+  const int version = rd_.Int(j, "version");
+  if (version != kRecordingVersion)
+    rd_.Fail(fmt::format("recording version {}: this umv reads version {} (record it again "
+                         "with this umv)", version, kRecordingVersion));
+  r_.source = rd_.String(j, "source");
+  r_.policy_dt = rd_.Number(j, "policy_dt");
+  for (const json& b : rd_.List(j, "bodies", "{\"name\", \"shape\", \"size\"} objects")) {
+    BodyShape s;
+    s.name = rd_.String(b, "name");
+    const std::string shape = rd_.String(b, "shape");
+    if (shape != "box" && shape != "wheel") rd_.Fail("a body's shape must be box or wheel");
+    s.wheel = shape == "wheel";
+    const auto size = rd_.Numbers(b, "size", 3);
+    s.size = Vec3(size[0], size[1], size[2]);
+    r_.bodies.push_back(s);
+  }
+  for (const json& n : rd_.List(j, "joints", "joint names")) {
+    if (!n.is_string())
+      rd_.Fail(fmt::format("'joints' must be a list of names (strings) {}", kEdited));
+    r_.joints.push_back(n.get<std::string>());
+  }
+  nb_ = r_.bodies.size();
+  nj_ = r_.joints.size();
+}
+
+RecordedFrame RecordingParser::Frame(const json& j) const {
+  RecordedFrame f;
+  f.t = rd_.Number(j, "t");
+  f.mode = rd_.Int(j, "mode");
+  f.attempt = rd_.Int(j, "attempt");
+  f.waypoint = rd_.Int(j, "waypoint");
+  const auto b = rd_.Numbers(j, "bodies", 7 * nb_);
+  for (std::size_t i = 0; i < nb_; ++i) {
+    const double* v = &b[7 * i];
+    f.bodies.push_back({Vec3(v[0], v[1], v[2]), Quat(v[3], v[4], v[5], v[6])});
+  }
+  f.joints = rd_.Numbers(j, "joints", nj_);
+  return f;
+}
+
+RecordedStunt RecordingParser::Stunt(const json& s, double t, int attempt) const {
+  RecordedStunt st;
+  st.attempt = attempt;
+  st.t_trigger = t;
+  st.name = rd_.String(s, "name");
+  st.margin = rd_.Number(s, "margin");
+  const auto tr = rd_.Numbers(s, "trigger", 4);
+  st.trigger_position = Vec3(tr[0], tr[1], tr[2]);
+  st.trigger_yaw = tr[3];
+  st.waypoints = rd_.Points(s, "waypoints");
+  st.guideline = rd_.Points(s, "guideline");
+  for (const json& k : rd_.List(s, "keys", "{\"waypoint\", \"q\"} objects")) {
+    const auto q = rd_.Numbers(k, "q", 4);
+    st.keys.push_back({rd_.Int(k, "waypoint"), Quat(q[0], q[1], q[2], q[3])});
+  }
+  return st;
+}
+
+void RecordingParser::Event(const json& j, RecordedEpisode& ep) const {
+  const std::string event = rd_.String(j, "event");
+  const double t = rd_.Number(j, "t");
+  const int attempt = rd_.Int(j, "attempt");
+  if (event == "triggered") {
+    ep.stunts.push_back(Stunt(rd_.Get(j, "stunt"), t, attempt));
+    return;
+  }
+  if (ep.stunts.empty() || ep.stunts.back().attempt != attempt)
+    rd_.Fail(fmt::format("a '{}' event of attempt {}, which was not triggered", event, attempt));
+  RecordedStunt& st = ep.stunts.back();
+  if (event == "waypoint") {
+    // (a count checked against the stunt: one time is kept per waypoint)
+    const int reached = rd_.Count(j, "reached", st.waypoints.size(), "waypoint(s)", attempt);
+    while (static_cast<int>(st.reached_t.size()) < reached) st.reached_t.push_back(t);
+  } else if (event == "succeeded" || event == "failed") {
+    st.result = event;
+    st.t_end = t;
+    if (event == "failed") {
+      st.failure = rd_.String(j, "reason");
+      st.failed_waypoint = rd_.Int(j, "waypoint");
+    }
+  } else if (event == "key") {
+    const int met = rd_.Count(j, "met", st.keys.size(), "key orientation(s)", attempt);
+    while (static_cast<int>(st.keys_met_t.size()) < met) st.keys_met_t.push_back(t);
+  } else {
+    rd_.Fail(fmt::format("unknown event '{}'", event));
+  }
+}
+
+void RecordingParser::Line(const std::string& text, bool last) {
+  ++rd_.line;
+  if (ended_) rd_.Fail("text after the end line");
+  const json j = Parse(text, last);
+  if (!j.is_object()) rd_.Fail("not a JSON object");
+  const std::string type = rd_.String(j, "type");
+  if (rd_.line == 1) return Header(j, type);
+  if (type == "episode") {
+    if (in_episode_) rd_.Fail("an episode starts before the last one ended");
+    RecordedEpisode& ep = r_.episodes.emplace_back();
+    ep.index = rd_.Int(j, "episode");
+    ep.seed = rd_.Seed(j, "seed");
+    in_episode_ = true;
+  } else if (type == "end") {
+    if (in_episode_) rd_.Fail("the end line comes inside an episode");
+    if (rd_.Int(j, "episodes") != static_cast<int>(r_.episodes.size()))
+      rd_.Fail(fmt::format("the end line counts {} episodes, the file has {}",
+                           rd_.Int(j, "episodes"), r_.episodes.size()));
+    ended_ = true;
+  } else if (!in_episode_) {
+    rd_.Fail(fmt::format("a '{}' line outside an episode", type));
+  } else if (type == "frame") {
+    r_.episodes.back().frames.push_back(Frame(j));
+  } else if (type == "event") {
+    Event(j, r_.episodes.back());
+  } else if (type == "episode_end") {
+    RecordedEpisode& ep = r_.episodes.back();
+    const int frames = rd_.Int(j, "frames");
+    if (ep.frames.empty()) rd_.Fail("an episode without frames");
+    if (frames != static_cast<int>(ep.frames.size()))
+      rd_.Fail(fmt::format("the episode counts {} frames, the file has {}", frames,
+                           ep.frames.size()));
+    ep.end_reason = rd_.String(j, "reason");
+    in_episode_ = false;
+  } else {
+    rd_.Fail(fmt::format("unknown line type '{}'", type));
+  }
+}
+
+Recording RecordingParser::Finish() {
+  if (rd_.line == 0) throw RecordingError(r_.path + ": empty file, not a recording");
+  if (!ended_)
+    throw RecordingError(fmt::format("{}: truncated: it stops after line {} without the end line "
+                                     "(was the recording interrupted?)", r_.path, rd_.line));
+  return std::move(r_);
+}
+
+}  // namespace
+
 Recording ReadRecording(const std::string& path) {
   try {
     common::CheckRegularFile(path, "the recording", "umv eval --record FILE writes one",
@@ -335,137 +544,17 @@ Recording ReadRecording(const std::string& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RecordingError(path + ": cannot open the recording (check the path; umv eval --record FILE writes one)");
-  Recording r;
-  r.path = path;
-  LineReader rd{path};
+  RecordingParser parser(path);
   std::string text;
-  bool ended = false, in_episode = false;
-  std::size_t nb = 0, nj = 0;
-  RecordedEpisode* ep = nullptr;
   while (std::getline(in, text)) {
-    ++rd.line;
-    if (ended) rd.Fail("text after the end line");
-    json j;
     try {
-      j = json::parse(text);
-    } catch (const json::parse_error&) {
-      rd.Fail(in.eof() ? "the line is cut short: the recording is truncated (was it interrupted?)"
-                       : "not a JSON object");
-    }
-    if (!j.is_object()) rd.Fail("not a JSON object");
-    const std::string type = rd.String(j, "type");
-    if (rd.line == 1) {
-      if (type != "header" || !j.contains("format") || j["format"] != kRecordingFormat)
-        rd.Fail(fmt::format("not a LineRides recording (the first line must be the header "
-                            "with \"format\":\"{}\")", kRecordingFormat));
-      const int version = rd.Int(j, "version");
-      if (version != kRecordingVersion)
-        rd.Fail(fmt::format("recording version {}: this umv reads version {} (record it again "
-                            "with this umv)", version, kRecordingVersion));
-      r.source = rd.String(j, "source");
-      r.policy_dt = rd.Number(j, "policy_dt");
-      for (const json& b : rd.Get(j, "bodies")) {
-        BodyShape s;
-        s.name = rd.String(b, "name");
-        const std::string shape = rd.String(b, "shape");
-        if (shape != "box" && shape != "wheel") rd.Fail("a body's shape must be box or wheel");
-        s.wheel = shape == "wheel";
-        const auto size = rd.Numbers(b, "size", 3);
-        s.size = Vec3(size[0], size[1], size[2]);
-        r.bodies.push_back(s);
-      }
-      for (const json& n : rd.Get(j, "joints")) r.joints.push_back(n.get<std::string>());
-      nb = r.bodies.size();
-      nj = r.joints.size();
-      continue;
-    }
-    if (type == "episode") {
-      if (in_episode) rd.Fail("an episode starts before the last one ended");
-      r.episodes.emplace_back();
-      ep = &r.episodes.back();
-      ep->index = rd.Int(j, "episode");
-      ep->seed = rd.Get(j, "seed").get<std::uint64_t>();
-      in_episode = true;
-    } else if (type == "end") {
-      if (in_episode) rd.Fail("the end line comes inside an episode");
-      if (rd.Int(j, "episodes") != static_cast<int>(r.episodes.size()))
-        rd.Fail(fmt::format("the end line counts {} episodes, the file has {}", rd.Int(j, "episodes"),
-                            r.episodes.size()));
-      ended = true;
-    } else {
-      if (!in_episode) rd.Fail(fmt::format("a '{}' line outside an episode", type));
-      if (type == "frame") {
-        RecordedFrame f;
-        f.t = rd.Number(j, "t");
-        f.mode = rd.Int(j, "mode");
-        f.attempt = rd.Int(j, "attempt");
-        f.waypoint = rd.Int(j, "waypoint");
-        const auto b = rd.Numbers(j, "bodies", 7 * nb);
-        for (std::size_t i = 0; i < nb; ++i) {
-          const double* v = &b[7 * i];
-          f.bodies.push_back({Vec3(v[0], v[1], v[2]), Quat(v[3], v[4], v[5], v[6])});
-        }
-        f.joints = rd.Numbers(j, "joints", nj);
-        ep->frames.push_back(std::move(f));
-      } else if (type == "event") {
-        const std::string event = rd.String(j, "event");
-        const double t = rd.Number(j, "t");
-        const int attempt = rd.Int(j, "attempt");
-        if (event == "triggered") {
-          const json& s = rd.Get(j, "stunt");
-          RecordedStunt st;
-          st.attempt = attempt;
-          st.t_trigger = t;
-          st.name = rd.String(s, "name");
-          st.margin = rd.Number(s, "margin");
-          const auto tr = rd.Numbers(s, "trigger", 4);
-          st.trigger_position = Vec3(tr[0], tr[1], tr[2]);
-          st.trigger_yaw = tr[3];
-          st.waypoints = rd.Points(s, "waypoints");
-          st.guideline = rd.Points(s, "guideline");
-          for (const json& k : rd.Get(s, "keys")) {
-            const auto q = rd.Numbers(k, "q", 4);
-            st.keys.push_back({rd.Int(k, "waypoint"), Quat(q[0], q[1], q[2], q[3])});
-          }
-          ep->stunts.push_back(std::move(st));
-          continue;
-        }
-        if (ep->stunts.empty() || ep->stunts.back().attempt != attempt)
-          rd.Fail(fmt::format("a '{}' event of attempt {}, which was not triggered", event, attempt));
-        RecordedStunt& st = ep->stunts.back();
-        if (event == "waypoint") {
-          const int reached = rd.Int(j, "reached");
-          while (static_cast<int>(st.reached_t.size()) < reached) st.reached_t.push_back(t);
-        } else if (event == "succeeded" || event == "failed") {
-          st.result = event;
-          st.t_end = t;
-          if (event == "failed") {
-            st.failure = rd.String(j, "reason");
-            st.failed_waypoint = rd.Int(j, "waypoint");
-          }
-        } else if (event == "key") {
-          const int met = rd.Int(j, "met");
-          while (static_cast<int>(st.keys_met_t.size()) < met) st.keys_met_t.push_back(t);
-        } else {
-          rd.Fail(fmt::format("unknown event '{}'", event));
-        }
-      } else if (type == "episode_end") {
-        const int frames = rd.Int(j, "frames");
-        if (ep->frames.empty()) rd.Fail("an episode without frames");
-        if (frames != static_cast<int>(ep->frames.size()))
-          rd.Fail(fmt::format("the episode counts {} frames, the file has {}", frames, ep->frames.size()));
-        ep->end_reason = rd.String(j, "reason");
-        in_episode = false;
-      } else {
-        rd.Fail(fmt::format("unknown line type '{}'", type));
-      }
+      parser.Line(text, in.eof());
+    } catch (const json::exception& e) {  // every field is checked first: a last guard
+      throw RecordingError(
+          fmt::format("{}:{}: unreadable ({}) {}", path, parser.line(), e.what(), kEdited));
     }
   }
-  if (rd.line == 0) throw RecordingError(path + ": empty file, not a recording");
-  if (!ended)
-    throw RecordingError(fmt::format("{}: truncated: it stops after line {} without the end line "
-                                     "(was the recording interrupted?)", path, rd.line));
-  return r;
+  return parser.Finish();
 }
 
 }  // namespace rl

@@ -49,10 +49,6 @@ void SetParams(const std::vector<float>& p, std::span<float> params, const std::
   std::copy(p.begin(), p.end(), params.begin());
 }
 
-void GetParams(BinaryReader& in, std::span<float> params, const std::string& what) {
-  SetParams(in.GetVector<float>(), params, what);
-}
-
 // A network and its normalizer as a checkpoint holds them, before they are set.
 struct StoredNet {
   std::vector<float> params;
@@ -86,12 +82,6 @@ void InsertInputs(StoredNet& net, const Mlp& to, int at, int extra) {
   net.var.insert(net.var.begin() + at, static_cast<std::size_t>(extra), 1.0);
 }
 
-void GetStats(BinaryReader& in, StoredNet& n) {
-  n.mean = in.GetVector<double>();
-  n.var = in.GetVector<double>();
-  n.count = in.Get<double>();
-}
-
 void SetStats(const StoredNet& n, Normalizer& normalizer, const std::string& what) {
   if (static_cast<int>(n.mean.size()) != normalizer.size())
     throw std::invalid_argument(what + "'s normalizer has " + std::to_string(n.mean.size()) +
@@ -102,10 +92,90 @@ void SetStats(const StoredNet& n, Normalizer& normalizer, const std::string& wha
                  Eigen::Map<const Eigen::VectorXd>(n.var.data(), size), n.count);
 }
 
-void GetNormalizer(BinaryReader& in, Normalizer& n, const std::string& what) {
+// A checkpoint whose checksum fits but whose numbers do not (a forged file or a buggy
+// writer's): a weight or a normalizer that is not finite would train wrongly without a sound
+// until the next update (LoadPolicy refuses the same in a policy file).
+constexpr const char* kCheckpointFix = "restore the file or train again";
+
+void CheckFinite(std::span<const float> params, const std::string& path, const std::string& what) {
+  for (const float v : params)
+    if (!std::isfinite(v))
+      throw common::ConfigError(path + ": inconsistent: " + what +
+                                " has a weight that is not finite; " + kCheckpointFix);
+}
+
+void CheckFinite(const StoredNet& n, const std::string& path, const std::string& what) {
+  CheckFinite(n.params, path, what);
+  const auto bad_var = [](double v) { return !std::isfinite(v) || v < 0.0; };
+  if (!std::all_of(n.mean.begin(), n.mean.end(), [](double v) { return std::isfinite(v); }) ||
+      std::any_of(n.var.begin(), n.var.end(), bad_var) || bad_var(n.count))
+    throw common::ConfigError(path + ": inconsistent: " + what +
+                              "'s normalizer has a non-finite mean, a bad variance or a bad "
+                              "sample count; " + kCheckpointFix);
+}
+
+std::vector<float> GetFinite(BinaryReader& in, const std::string& path, const std::string& what) {
+  std::vector<float> params = in.GetVector<float>();
+  CheckFinite(params, path, what);
+  return params;
+}
+
+// the normalizer of `n`, whose parameters are read; checks both
+void GetStats(BinaryReader& in, StoredNet& n, const std::string& path, const std::string& what) {
+  n.mean = in.GetVector<double>();
+  n.var = in.GetVector<double>();
+  n.count = in.Get<double>();
+  CheckFinite(n, path, what);
+}
+
+void GetNormalizer(BinaryReader& in, Normalizer& n, const std::string& path,
+                   const std::string& what) {
   StoredNet stats;
-  GetStats(in, stats);
+  GetStats(in, stats, path, what);
   SetStats(stats, n, what);
+}
+
+// a payload read to its end, as LoadPolicy requires of a policy file
+void CheckAllRead(const BinaryReader& in, std::size_t size, const std::string& path) {
+  if (!in.done())
+    throw common::ConfigError(path + ": inconsistent: " + std::to_string(size - in.position()) +
+                              " unread byte(s) after the environments' state; " + kCheckpointFix);
+}
+
+// The payload of the checkpoint file `data` after its header, checksum and version are
+// checked; throws TruncatedError when the file ends early.
+std::string CheckpointPayload(const std::string& path, const std::string& data,
+                              bool networks_only) {
+  BinaryReader file(data);
+  char magic[8];
+  file.GetArray(magic, sizeof(magic));
+  if (!std::equal(magic, magic + 8, kCheckpointMagic))
+    throw common::ConfigError(path + ": not a checkpoint of umv train");
+  const auto version = file.Get<std::uint32_t>();
+  std::string payload = file.GetString();
+  // the checksum covers the header too from version 11 on, the payload alone before
+  const std::string_view summed =
+      version >= 11 ? std::string_view(data).substr(0, file.position()) : payload;
+  if (file.Get<std::uint64_t>() != Fnv1a64(summed))
+    throw common::ConfigError(path + ": corrupted: the checksum does not match");
+  if (!file.done())
+    throw common::ConfigError(path + ": corrupted: " +
+                              std::to_string(data.size() - file.position()) +
+                              " byte(s) after the checksum");
+  // versions 2 (before the baseline's critic), 3 (before the slip and pitch-rotation
+  // metrics in the environments' state), 4 (a first layout of those), 5 (before the
+  // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
+  // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
+  // reward term), 10 (before episode.trigger_max_wait_s) and 11 (stunt metrics with their
+  // padding bytes) have the same networks: fine for --init-from
+  const bool older = version >= 2 && version < kCheckpointVersion;
+  if (version != kCheckpointVersion && !(networks_only && older))
+    throw common::ConfigError(
+        path + ": checkpoint format version " + std::to_string(version) +
+        ", this build reads version " + std::to_string(kCheckpointVersion) +
+        (older ? "; its networks can start a new run: umv train --init-from its run directory"
+               : ""));
+  return payload;
 }
 
 }  // namespace
@@ -527,36 +597,7 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
       common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?",
                        common::kStateFileLimit);
   try {
-    BinaryReader file(data);
-    char magic[8];
-    file.GetArray(magic, sizeof(magic));
-    if (!std::equal(magic, magic + 8, kCheckpointMagic))
-      throw common::ConfigError(path + ": not a checkpoint of umv train");
-    const auto version = file.Get<std::uint32_t>();
-    const std::string payload = file.GetString();
-    // the checksum covers the header too from version 11 on, the payload alone before
-    const std::string_view summed =
-        version >= 11 ? std::string_view(data).substr(0, file.position()) : payload;
-    if (file.Get<std::uint64_t>() != Fnv1a64(summed))
-      throw common::ConfigError(path + ": corrupted: the checksum does not match");
-    if (!file.done())
-      throw common::ConfigError(path + ": corrupted: " +
-                                std::to_string(data.size() - file.position()) +
-                                " byte(s) after the checksum");
-    // versions 2 (before the baseline's critic), 3 (before the slip and pitch-rotation
-    // metrics in the environments' state), 4 (a first layout of those), 5 (before the
-    // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
-    // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
-    // reward term), 10 (before episode.trigger_max_wait_s) and 11 (stunt metrics with their
-    // padding bytes) have the same networks: fine for --init-from
-    const bool older = version >= 2 && version < kCheckpointVersion;
-    if (version != kCheckpointVersion && !(networks_only && older))
-      throw common::ConfigError(
-          path + ": checkpoint format version " + std::to_string(version) +
-          ", this build reads version " + std::to_string(kCheckpointVersion) +
-          (older ? "; its networks can start a new run: umv train --init-from its run directory"
-                 : ""));
-
+    const std::string payload = CheckpointPayload(path, data, networks_only);
     BinaryReader p(payload);
     p.GetString();  // the config: the run directory's config.yaml is the one used
     p.GetString();
@@ -566,10 +607,11 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     StoredNet actor, critic;
     actor.params = p.GetVector<float>();
     critic.params = p.GetVector<float>();
-    GetParams(p, std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
+    SetParams(GetFinite(p, path, "the checkpoint's action std"),
+              std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
               "the checkpoint's action std");
-    GetStats(p, actor);
-    GetStats(p, critic);
+    GetStats(p, actor, path, "the checkpoint's actor");
+    GetStats(p, critic, path, "the checkpoint's critic");
     // --init-from a run without the heading observation into one with it: the heading's
     // inputs start with zero weights, so the networks start as the checkpoint's
     constexpr int kHeadingInputs = Obs::Size(true, false) - Obs::Size(false, false);
@@ -607,15 +649,19 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     if (p.Get<bool>() != (critic_ != nullptr))
       throw std::invalid_argument("the checkpoint's task.method differs from this run's");
     if (critic_) {
-      GetParams(p, critic_->mlp().params(), "the checkpoint's Wasserstein critic");
+      SetParams(GetFinite(p, path, "the checkpoint's Wasserstein critic"),
+                critic_->mlp().params(), "the checkpoint's Wasserstein critic");
       GetAdam(p, critic_adam_);
-      GetNormalizer(p, style_normalizer_, "the checkpoint's Wasserstein critic");
+      GetNormalizer(p, style_normalizer_, path, "the checkpoint's Wasserstein critic");
       critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
       BuildReference();
     }
     // data-parallel: the checkpoint holds rank 0's environments; the other ranks keep theirs
     // fresh from reset
-    if (comm_.rank() == 0) envs_->LoadState(p);
+    if (comm_.rank() == 0) {
+      envs_->LoadState(p);
+      CheckAllRead(p, payload.size(), path);
+    }
     last_checkpoint_ = iteration_;
   } catch (const TruncatedError&) {
     throw common::ConfigError(path + ": truncated: the checkpoint ends early");
