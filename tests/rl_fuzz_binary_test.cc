@@ -254,7 +254,7 @@ TEST(FuzzTest, Checkpoints) {
   m = base;
   m.insert(m.size() - 8, "abcd");
   file("resealed: 4 bytes after the environments' state", ResealCheckpoint(m));
-  file.Oversized("checkpoint", base, common::kStateFileLimit);
+  file.Oversized("checkpoint", base, common::kCheckpointFileLimit);
   // after all of that, the checkpoint itself still loads into the same runner
   Spit(file.path, base);
   EXPECT_EQ(Try([&] { runner.LoadCheckpoint(file.path.string()); }).kind, Verdict::kAccepted);

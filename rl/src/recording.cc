@@ -533,6 +533,21 @@ Recording RecordingParser::Finish() {
   return std::move(r_);
 }
 
+// std::getline with a bound: a recording's lines are a few KB, so a line beyond 16 MB is
+// refused before it fills the memory (a 900 MB file without a newline was read whole)
+bool GetLine(std::istream& in, std::string& line, const std::string& path, int number) {
+  constexpr std::size_t kMaxLine = 16u << 20;
+  line.clear();
+  for (std::istream::int_type c; (c = in.get()) != std::istream::traits_type::eof();) {
+    if (c == '\n') return true;
+    if (line.size() == kMaxLine)
+      throw RecordingError(fmt::format("{}:{}: a line longer than 16 MB: not a recording {}", path,
+                                       number, kEdited));
+    line.push_back(static_cast<char>(c));
+  }
+  return !line.empty();
+}
+
 }  // namespace
 
 Recording ReadRecording(const std::string& path) {
@@ -546,7 +561,7 @@ Recording ReadRecording(const std::string& path) {
   if (!in) throw RecordingError(path + ": cannot open the recording (check the path; umv eval --record FILE writes one)");
   RecordingParser parser(path);
   std::string text;
-  while (std::getline(in, text)) {
+  while (GetLine(in, text, path, parser.line() + 1)) {
     try {
       parser.Line(text, in.eof());
     } catch (const json::exception& e) {  // every field is checked first: a last guard

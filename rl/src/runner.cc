@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -140,6 +141,45 @@ void CheckAllRead(const BinaryReader& in, std::size_t size, const std::string& p
   if (!in.done())
     throw common::ConfigError(path + ": inconsistent: " + std::to_string(size - in.position()) +
                               " unread byte(s) after the environments' state; " + kCheckpointFix);
+}
+
+// Before a checkpoint is read whole: its header and, from version 11, its checksum, read in
+// chunks. A refused file then costs a few MB and about a second however large it is (a
+// 900 MB file of garbage took 945 MB and 4.9 s when it was read first). A file that passes
+// is read and checked again whole (CheckpointPayload).
+void PrecheckCheckpoint(const std::string& path, std::uintmax_t size) {
+  std::ifstream in(path, std::ios::binary);
+  char header[8 + 4 + 8] = {};
+  if (!in.read(header, sizeof(header)))
+    throw common::ConfigError(path + ": truncated: the checkpoint ends early");
+  if (!std::equal(header, header + 8, kCheckpointMagic))
+    throw common::ConfigError(path + ": not a checkpoint of umv train");
+  std::uint32_t version = 0;
+  std::uint64_t length = 0;
+  std::memcpy(&version, header + 8, sizeof(version));
+  std::memcpy(&length, header + 12, sizeof(length));
+  if (version < 2 || version > kCheckpointVersion)
+    throw common::ConfigError(path + ": checkpoint format version " + std::to_string(version) +
+                              ", this build reads version " + std::to_string(kCheckpointVersion));
+  if (version < 11) return;  // (the checksum covers the payload alone: checked once read)
+  if (length > size || size - length < sizeof(header) + 8)
+    throw common::ConfigError(path + ": truncated: the checkpoint ends early");
+  if (size - length > sizeof(header) + 8)
+    throw common::ConfigError(path + ": corrupted: " +
+                              std::to_string(size - length - sizeof(header) - 8) +
+                              " byte(s) after the checksum");
+  std::uint64_t h = Fnv1a64(std::string_view(header, sizeof(header)));
+  std::string chunk(1 << 20, '\0');
+  for (std::uint64_t left = length; left > 0;) {
+    const auto n = static_cast<std::streamsize>(std::min<std::uint64_t>(left, chunk.size()));
+    if (!in.read(chunk.data(), n))
+      throw common::ConfigError(path + ": truncated: the checkpoint ends early");
+    h = Fnv1a64(std::string_view(chunk.data(), static_cast<std::size_t>(n)), h);
+    left -= static_cast<std::uint64_t>(n);
+  }
+  std::uint64_t stored = 0;
+  if (!in.read(reinterpret_cast<char*>(&stored), sizeof(stored)) || stored != h)
+    throw common::ConfigError(path + ": corrupted: the checksum does not match");
 }
 
 // The payload of the checkpoint file `data` after its header, checksum and version are
@@ -593,9 +633,12 @@ void OnPolicyRunner::LoadCheckpoint(const std::string& path) { ReadCheckpoint(pa
 void OnPolicyRunner::InitFrom(const std::string& path) { ReadCheckpoint(path, true); }
 
 void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only) {
+  PrecheckCheckpoint(path, common::CheckRegularFile(path, "the checkpoint",
+                                                    "is this a run directory of umv train?",
+                                                    common::kCheckpointFileLimit));
   const std::string data =
       common::ReadFile(path, "the checkpoint", "is this a run directory of umv train?",
-                       common::kStateFileLimit);
+                       common::kCheckpointFileLimit);
   try {
     const std::string payload = CheckpointPayload(path, data, networks_only);
     BinaryReader p(payload);

@@ -47,7 +47,9 @@ void WriteFileAtomic(const std::string& path, const std::string& text);
 /// Size limits of the files the tools read, checked before reading [bytes].
 inline constexpr std::uintmax_t kTextFileLimit = 4u << 20;     ///< YAML, JSON, scripts
 inline constexpr std::uintmax_t kDataFileLimit = 64u << 20;    ///< point lists, policies
-inline constexpr std::uintmax_t kStateFileLimit = 1024u << 20; ///< checkpoints, recordings
+inline constexpr std::uintmax_t kStateFileLimit = 1024u << 20; ///< recordings
+/// checkpoints: 65536 environments (umv train's most) take about 150 MB
+inline constexpr std::uintmax_t kCheckpointFileLimit = 256u << 20;
 
 /// Checks that `path` is a regular file (not a directory, FIFO or device) of at most
 /// `max_bytes`, and returns its size; throws ConfigError naming the path, what it should be,

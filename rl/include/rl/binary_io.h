@@ -12,9 +12,9 @@
 
 namespace rl {
 
-/// FNV-1a 64-bit hash: the checksum of checkpoint and policy payloads.
-inline std::uint64_t Fnv1a64(std::string_view data) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
+/// FNV-1a 64-bit hash: the checksum of checkpoint and policy payloads. `h` continues the
+/// hash of the bytes before `data` (their Fnv1a64), for data read in chunks.
+inline std::uint64_t Fnv1a64(std::string_view data, std::uint64_t h = 0xcbf29ce484222325ull) {
   for (unsigned char c : data) {
     h ^= c;
     h *= 0x100000001b3ull;
