@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "common/fields.h"
+#include "common/output.h"
 #include "rl/distributed.h"
 #include "rl/evaluation.h"
 #include "rl/runner.h"
@@ -51,6 +52,8 @@ void RunEval(const EvalOptions& o) {
   config.record = !o.record.empty();
   if (o.driving && config.record)
     throw common::ConfigError("umv eval: --record works with stunt evaluations, not --driving");
+  if (!o.json.empty()) common::CheckWritableFile(o.json, "umv eval --json");
+  if (config.record) common::CheckWritableFile(o.record, "umv eval --record");
   if (o.driving) {
     const rl::DrivingEvalResult d =
         rl::EvaluateDriving(policy, stunt, task, params, config, rl::DefaultDrivingSequence());

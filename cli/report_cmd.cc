@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/fields.h"
+#include "common/output.h"
 #include "rl/distributed.h"
 #include "rl/report.h"
 #include "rl/runner.h"
@@ -35,6 +36,7 @@ void RunReport(const ReportOptions& o) {
   report.config = o.config;
   report.command = o.command;
   const umv::UmvParams params = umv::LoadParamsOrDefaults(o.params);
+  common::CheckWritableFolder(o.out, "umv report --out");
   fs::create_directories(o.out);
   for (std::size_t i = 0; i < o.policies.size(); ++i) {
     const std::string& path = o.policies[i];

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/fields.h"
+#include "common/output.h"
 #include "rl/runner.h"
 #include "umv_model/params.h"
 
@@ -81,6 +82,7 @@ void RunTrain(const TrainOptions& o) {
     config = rl::LoadTrainConfig(dir + "/config.yaml");
   } else {
     // data-parallel: rank 0 alone checks and writes the run's files
+    if (writer) common::CheckWritableFolder(dir, "umv train --out");
     if (writer && fs::exists(dir + "/checkpoint.bin"))
       throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
                                 " or choose another --out");

@@ -688,6 +688,34 @@ TEST(TrainCliTest, EnvironmentsThatDoNotFitAreRefusedWithTheFigure) {
   fs::remove_all(dir);
 }
 
+// Outputs that cannot be written are refused before the work, with the path and the fix
+// (a raw "filesystem error" came after it, or an evaluation's JSON was lost after the run).
+TEST(TrainCliTest, UnwritableOutputsAreRefusedBeforeTheWork) {
+  const fs::path ro = FreshDir("read_only");
+  fs::create_directories(ro);
+  const std::string policy = " --policy policies/minihop/policy.bin --episodes 1";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"train --stunt stunts/minihop.yaml --iterations 1 --envs 8 --out /proc/umv_test_run",
+       "umv train --out /proc/umv_test_run: cannot write in /proc"},
+      {"eval" + policy + " --json /proc/umv_test.json",
+       "umv eval --json /proc/umv_test.json: cannot write in /proc"},
+      {"eval" + policy + " --json " + (ro / "no_such_folder" / "e.json").string(),
+       "does not exist); create it or choose another path"},
+      {"eval" + policy + " --record /proc/umv_test.jsonl", "umv eval --record /proc/umv_test.jsonl"},
+      {"report --stunt stunts/minihop.yaml --policies policies/minihop/policy.bin --out "
+       "/proc/umv_test_report",
+       "umv report --out /proc/umv_test_report: cannot write in /proc"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = umv_test::RunUmv(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.out.find("episodes"), std::string::npos) << "the work ran: " << r.out;
+  }
+  EXPECT_TRUE(fs::is_empty(ro));  // no probe file left behind
+  fs::remove_all(ro);
+}
+
 TEST(TrainCliTest, ARunWithoutACheckpointIsStartedAgainNotStuck) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
   const fs::path dir = FreshDir("no_checkpoint");
