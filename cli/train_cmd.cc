@@ -189,7 +189,7 @@ void AddTrainCommand(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--init-from", o->init_from,
                   "start the networks from this run directory's checkpoint (same network sizes); "
-                  "fine-tuning, or a stunt from a driving-only run")
+                  "fine-tuning, or one stunt from another one's run (LargeHop from MiniHop)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--config", o->config, "training configuration (task, ppo, runner)")
       ->check(CLI::ExistingFile)
