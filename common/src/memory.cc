@@ -75,11 +75,14 @@ std::string FormatBytes(std::uint64_t bytes) {
   return s.str();
 }
 
-void CheckMemoryFits(std::uint64_t needed, const std::string& what, const std::string& fix) {
+void CheckMemoryFits(std::uint64_t count, std::uint64_t bytes_each, const std::string& what,
+                     const std::function<std::string(std::uint64_t fit)>& fix) {
   const auto available = AvailableMemory();
+  const std::uint64_t needed = count * bytes_each;
   if (!available || needed <= available->bytes) return;
   throw ConfigError(what + " needs about " + FormatBytes(needed) + ", but " + available->source +
-                    " leaves " + FormatBytes(available->bytes) + ": " + fix);
+                    " leaves " + FormatBytes(available->bytes) + ": " +
+                    fix(available->bytes / bytes_each));
 }
 
 }  // namespace common

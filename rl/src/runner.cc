@@ -314,12 +314,11 @@ namespace {
 // differed by 195 KB per environment in VmPeak (88 KB in resident memory).
 void CheckEnvironmentsFit(int num_envs, int steps_per_env) {
   const std::uint64_t per_env = 190 * 1024 + 256 * static_cast<std::uint64_t>(steps_per_env);
-  const auto available = common::AvailableMemory();
-  const std::uint64_t fit = available ? available->bytes / per_env : 0;
-  common::CheckMemoryFits(per_env * static_cast<std::uint64_t>(num_envs),
-                          "runner.num_envs " + std::to_string(num_envs),
-                          "use fewer environments (--envs; about " + std::to_string(fit) +
-                              " fit), or free memory");
+  common::CheckMemoryFits(static_cast<std::uint64_t>(num_envs), per_env,
+                          "runner.num_envs " + std::to_string(num_envs), [](std::uint64_t fit) {
+                            return "use fewer environments (--envs; about " + std::to_string(fit) +
+                                   " fit), or free memory";
+                          });
 }
 
 }  // namespace

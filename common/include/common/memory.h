@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -19,9 +20,10 @@ struct MemoryLimit {
 /// (/proc/self/status). Nothing when none of them can be read or all are unlimited.
 std::optional<MemoryLimit> AvailableMemory();
 
-/// Throws ConfigError "<what> needs about N MB, but <source> leaves M MB: <fix>" when
-/// `needed` bytes exceed AvailableMemory().
-void CheckMemoryFits(std::uint64_t needed, const std::string& what, const std::string& fix);
+/// Throws ConfigError "<what> needs about N MB, but <source> leaves M MB: <fix(fit)>" when
+/// `count` items of `bytes_each` exceed AvailableMemory(); `fit` is how many would fit.
+void CheckMemoryFits(std::uint64_t count, std::uint64_t bytes_each, const std::string& what,
+                     const std::function<std::string(std::uint64_t fit)>& fix);
 
 /// Bytes as "N MB" (or "N.N GB" from 10 GB).
 std::string FormatBytes(std::uint64_t bytes);
