@@ -104,6 +104,7 @@ task:
     scale_lower_body: 0.5                # [rad] lower-body target = nominal + scale * a
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
+    command_feedforward: false           # [-] driving mode: targets start from the command (boing posture, rear wheel at the speed) instead of the nominal (ours)
   observations:
     heading: false                       # [-] actor also sees sin, cos of its heading in the trigger frame (ours)
   curriculum:

@@ -433,8 +433,7 @@ TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
   }
 }
 
-// rewards.posture_tracking_sigma (ours): the boing posture kernel's width,
-// exp(-|rho - rho_cmd|^2 / sigma^2), the paper's exp(-|rho - rho_cmd|^2) at the default 1 rad
+// rewards.posture_error (ours): a linear pull toward the boing posture command
 TEST(LineRideEnvTest, PostureErrorPullsTowardTheCommandAtAnyDistance) {
   for (const double weight : {0.0, -1.5}) {
     TaskConfig c;
@@ -447,6 +446,8 @@ TEST(LineRideEnvTest, PostureErrorPullsTowardTheCommandAtAnyDistance) {
     EXPECT_NEAR(env->last_terms()[kPostureTrackingTerm], 3.0 * std::exp(-norm * norm) * kDt, 1e-12);
   }
 }
+// rewards.posture_tracking_sigma (ours): the boing posture kernel's width,
+// exp(-|rho - rho_cmd|^2 / sigma^2), the paper's exp(-|rho - rho_cmd|^2) at the default 1 rad
 TEST(LineRideEnvTest, PostureTrackingSigmaNarrowsThePostureKernel) {
   for (const double sigma : {1.0, 0.3}) {
     TaskConfig c;
@@ -486,6 +487,46 @@ TEST(LineRideEnvTest, StandingShareAsksForTrackStandsWithNoTurning) {
 // The task is left-right symmetric in driving mode: two UMVs given mirrored yaw-rate commands
 // and mirrored actions (a lean-steering controller on the first one's observation) see
 // mirrored observations (LineRidesMirror) and earn the same reward, term by term, over 4 s.
+// actions.command_feedforward (ours): in driving mode a zero action rides as the paper's
+// mapping does with the action that puts the boing at the posture command and the rear wheel
+// at the speed command (hand computed from the nominal pose, the scales and the wheel radius);
+// in stunt mode the mapping is the paper's
+TEST(LineRideEnvTest, CommandFeedforwardStartsDrivingTargetsFromTheCommand) {
+  const umv::UmvParams p;
+  TaskConfig on, off;
+  on.actions.command_feedforward = true;
+  const DrivingCommand command{0.6, 0.0, {0.9, 0.2}};
+  const std::vector<float> zero(4, 0.0f);
+  const std::vector<float> same = {
+      static_cast<float>((0.9 - p.actuators.upper_body.nominal) / off.actions.scale[0]),
+      static_cast<float>((0.2 - p.actuators.lower_body.nominal) / off.actions.scale[1]), 0.0f,
+      static_cast<float>(0.6 / p.geometry.wheel_radius / off.actions.scale[3])};
+  auto joints_after = [&](const TaskConfig& c, const std::vector<float>& action, bool stunt) {
+    auto env = MakeEnv(Deployment(false), c);
+    env->Reset(3);
+    env->SetCommand(command);
+    if (stunt) {
+      EXPECT_TRUE(env->TriggerStunt());
+    }
+    for (int i = 0; i < 15; ++i) EXPECT_FALSE(env->Step(action).done()) << i;
+    std::vector<float> obs(static_cast<std::size_t>(env->num_obs())), priv(PrivilegedObs::kSize);
+    env->Observe(obs, priv);
+    return std::vector<float>(obs.begin(), obs.begin() + Obs::kJointVel + 4);
+  };
+  const std::vector<float> fed = joints_after(on, zero, false);
+  const std::vector<float> paper = joints_after(off, same, false);
+  for (std::size_t k = 0; k < fed.size(); ++k) EXPECT_NEAR(fed[k], paper[k], 1e-4) << k;
+  EXPECT_NEAR(fed[Obs::kJointPos], 0.9, 0.1);      // the boing goes to its command
+  EXPECT_NEAR(fed[Obs::kJointPos + 1], 0.2, 0.1);
+  EXPECT_GT(fed[Obs::kJointVel + 3], 0.5 * 0.6 / p.geometry.wheel_radius);  // the wheel spins up
+  const std::vector<float> off_zero = joints_after(off, zero, false);
+  EXPECT_GT(std::abs(off_zero[Obs::kJointPos + 1] - fed[Obs::kJointPos + 1]), 0.25);  // it differs
+  // stunt mode: the paper's mapping either way
+  const std::vector<float> stunt_on = joints_after(on, zero, true);
+  const std::vector<float> stunt_off = joints_after(off, zero, true);
+  for (std::size_t k = 0; k < stunt_on.size(); ++k) EXPECT_EQ(stunt_on[k], stunt_off[k]) << k;
+}
+
 TEST(LineRideEnvTest, MirroredCommandsAndActionsGiveMirroredObservationsAndEqualRewards) {
   LineRideOptions o;
   o.randomize = false;

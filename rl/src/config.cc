@@ -115,6 +115,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({a + "scale_lower_body", &c.actions.scale[1], 0.0, 10.0, "rad", "lower-body target = nominal + scale * a"});
   f.push_back({a + "scale_fork", &c.actions.scale[2], 0.0, 10.0, "rad", "fork target = scale * a"});
   f.push_back({a + "scale_rear_wheel", &c.actions.scale[3], 0.0, 1000.0, "rad/s", "rear wheel rate target = scale * a"});
+  f.push_back({a + "command_feedforward", &c.actions.command_feedforward, 0, 0, "-", "driving mode: targets start from the command (boing posture, rear wheel at the speed) instead of the nominal (ours)"});
 
   f.push_back({prefix + "observations.heading", &c.observations.heading, 0, 0, "-",
                "actor also sees sin, cos of its heading in the trigger frame (ours)"});

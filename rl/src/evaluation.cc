@@ -133,8 +133,10 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
       const bool counted = (i + 1) * dt > kDrivingSettleS;
       const std::span<const float> action = actor.Act(policy, env);
       // on the observation the action was taken on
+      // (the feed-forward passes the command straight through: gain 1 on top of the actor's)
       const double gain = counted ? RearWheelGain(policy, actor.obs(), task.actions.scale[3],
-                                                  params.geometry.wheel_radius)
+                                                  params.geometry.wheel_radius) +
+                                        (task.actions.command_feedforward ? 1.0 : 0.0)
                                   : 0.0;
       if (env.Step(action).terminated) {
         out.fell_leg = static_cast<int>(l);

@@ -82,7 +82,8 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
     // one environment serves every policy: its action mapping must be the same, and it
     // observes the heading when any policy does (the others take the first 25 numbers)
     const rl::TaskConfig t = TaskOf(p);
-    if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale)
+    if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale ||
+        t.actions.command_feedforward != task.actions.command_feedforward)
       throw common::ConfigError(fmt::format(
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
           "same action mapping",

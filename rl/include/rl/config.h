@@ -121,6 +121,10 @@ struct RandomizationConfig {
 struct ActionConfig {
   double clip = 3.0;                            ///< |a| is clipped to this first [-]
   std::array<double, 4> scale{1.0, 0.5, 0.5, 10.0};  ///< upper, lower, fork [rad], rear [rad/s]
+  /// In driving mode a zero action follows the command by itself: the targets start from
+  /// Robot::CommandTargets (the boing at the posture command, the rear wheel at the speed
+  /// command) instead of the resting pose; ours, off by default (the paper's mapping).
+  bool command_feedforward = false;
 };
 
 /// What the actor observes beyond the paper's 25 numbers (rl/tasks/lineride.h, Obs).

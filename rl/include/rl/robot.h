@@ -101,6 +101,15 @@ class Robot {
   virtual std::vector<std::string> JointNames() const = 0;
   /// Action targets of the robot's resting pose (what a zero policy output maps to).
   virtual void DefaultTargets(std::span<double> targets) const = 0;
+  /// Action targets that follow a driving command by themselves (a zero policy output with
+  /// actions.command_feedforward): the posture joints at `posture`, the drive at `speed`
+  /// [m/s]. Robots without such a mapping keep their resting pose.
+  virtual void CommandTargets(double speed, std::span<const double, 2> posture,
+                              std::span<double> targets) const {
+    (void)speed;
+    (void)posture;
+    DefaultTargets(targets);
+  }
 
   /// Largest ground contact normal force in the last policy step [N].
   virtual double MaxContactForce() const = 0;

@@ -80,6 +80,14 @@ void UmvRobot::DefaultTargets(std::span<double> targets) const {
   std::copy(a.begin(), a.end(), targets.begin());
 }
 
+void UmvRobot::CommandTargets(double speed, std::span<const double, 2> posture,
+                              std::span<double> targets) const {
+  umv::Action a = sim_.NominalAction(speed / sim_.params().geometry.wheel_radius);
+  a[umv::kUpperBody] = posture[0];
+  a[umv::kLowerBody] = posture[1];
+  std::copy(a.begin(), a.end(), targets.begin());
+}
+
 std::vector<BodyShape> UmvRobot::BodyShapes() const {
   std::vector<BodyShape> out;
   for (const umv::BodyShape& s : sim_.shapes())

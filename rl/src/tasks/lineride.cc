@@ -410,13 +410,15 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     throw std::invalid_argument("LineRideEnv::Step: expected 4 action entries, got " +
                                 std::to_string(action.size()));
   std::array<float, 4> a{};
-  std::array<double, 4> targets{};
+  std::array<double, 4> targets = default_targets_;
+  if (config_.actions.command_feedforward && mode_ == Mode::kDriving)
+    robot_->CommandTargets(command_.speed, command_.posture, targets);
   const float clip = static_cast<float>(config_.actions.clip);
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!std::isfinite(action[i]))
       throw std::invalid_argument("LineRideEnv::Step: non-finite action " + std::to_string(i));
     a[i] = std::clamp(action[i], -clip, clip);
-    targets[i] = default_targets_[i] + config_.actions.scale[i] * static_cast<double>(a[i]);
+    targets[i] += config_.actions.scale[i] * static_cast<double>(a[i]);
   }
   // the assist curriculum: nose up (about the base's -y axis) while a sequence is tracked
   // (and, with assist_in_flight_only, no wheel was on the ground after the last step)

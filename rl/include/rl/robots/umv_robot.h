@@ -31,6 +31,8 @@ class UmvRobot final : public Robot {
   void ReadJoints(std::span<double> positions, std::span<double> velocities) const override;
   void ReadPosture(std::span<double> posture) const override;
   void DefaultTargets(std::span<double> targets) const override;
+  void CommandTargets(double speed, std::span<const double, 2> posture,
+                      std::span<double> targets) const override;
   std::vector<BodyShape> BodyShapes() const override;
   void ReadBodyPoses(std::span<BodyPose> poses) const override;
   std::vector<std::string> JointNames() const override;
