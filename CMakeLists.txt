@@ -16,7 +16,7 @@ option(UMV_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 # AVX2 and FMA (x86-64-v3) make the float32 networks several times faster. It must apply to
 # every target alike: Eigen aligns its vectorizable members (a Quaterniond inside UmvSim)
 # by the instruction set, so mixing flags changes struct layouts between libraries. Not
-# -march=native: its AVX-512 makes valgrind die with SIGILL (NOTES.md).
+# -march=native: valgrind dies with SIGILL on its AVX-512 instructions.
 option(UMV_X86_64_V3 "Build for x86-64-v3 (AVX2, FMA)" ON)
 if(UMV_X86_64_V3 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_compile_options(-march=x86-64-v3)

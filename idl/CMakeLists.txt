@@ -1,6 +1,6 @@
 # The DDS types: fastddsgen (Debian's 2.3.0) writes C++ from idl/*.idl into the build tree at
 # build time; nothing generated is committed. fastddsgen refuses an output directory that
-# does not exist, so the command creates it first (NOTES.md).
+# does not exist, so the command creates it first.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(UMV_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)

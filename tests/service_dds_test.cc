@@ -1,7 +1,7 @@
 // The DDS evaluation service over real DDS: `umv serve` in its own process (posix_spawn),
 // clients as Fast DDS participants in this process or `umv client` processes. Each test has
 // its own DDS domain (from the process id) so that parallel CTest runs do not meet, and the
-// service pins participant id 0 (NOTES.md). Policy: the shipped policies/minihop/policy.bin;
+// service pins participant id 0 (service/README.md, "Transports"). Policy: the shipped policies/minihop/policy.bin;
 // a missing file fails the tests.
 #include <gtest/gtest.h>
 #include <signal.h>

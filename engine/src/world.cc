@@ -163,7 +163,7 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
   dWorldSetContactSurfaceLayer(m.world, config.contact_surface_layer);
   dWorldSetContactMaxCorrectingVel(m.world, config.contact_max_correcting_vel);
   dWorldSetQuickStepNumIterations(m.world, config.quickstep_iterations);
-  // each world its own threading implementation (NOTES.md)
+  // each world its own threading implementation (docs/simulation.md)
   m.threading = dThreadingAllocateSelfThreadedImplementation();
   dWorldSetStepThreadingImplementation(m.world, dThreadingImplementationGetFunctions(m.threading),
                                        m.threading);

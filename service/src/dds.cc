@@ -16,7 +16,7 @@ namespace {
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
 
-// 10 ms heartbeats: reliable writers then keep up with bursts (NOTES.md: 10-14k msg/s)
+// 10 ms heartbeats: reliable writers then keep up with bursts (service/README.md, "Why these QoS")
 void FastHeartbeat(fdds::DataWriterQos& q) {
   q.reliable_writer_qos().times.heartbeatPeriod.seconds = 0;
   q.reliable_writer_qos().times.heartbeatPeriod.nanosec = 10'000'000;

@@ -15,7 +15,7 @@ namespace engine {
 
 /// Which ODE solver advances the world.
 enum class StepMethod {
-  kDirect,     ///< dWorldStep: direct LCP, deterministic, the default (NOTES.md).
+  kDirect,     ///< dWorldStep: direct LCP, deterministic, the default (docs/simulation.md).
   kQuickStep,  ///< dWorldQuickStep: iterative; not bit-reproducible across processes.
 };
 
@@ -96,7 +96,7 @@ MassProperties BoxMass(double mass, const Vec3& size);
 /// Solid cylinder with its axis along the body's local `axis` (0 = x, 1 = y, 2 = z).
 MassProperties CylinderMass(double mass, double radius, double length, int axis);
 
-/// One ODE world with its own threading implementation (NOTES.md: the shared default
+/// One ODE world with its own threading implementation (docs/simulation.md: the shared default
 /// crashes when two threads step two worlds). Owns every ODE object it creates and
 /// destroys them in the right order. Not copyable; movable through unique_ptr.
 class World {
@@ -155,7 +155,7 @@ class World {
   /// A tyre modelled as a torus around the body's local `axle` (unit) through its origin:
   /// a ring of `ring_radius` swept by a tube of `tube_radius`. Its contact with the flat
   /// ground is computed analytically: one contact at the lowest point, friction pyramid
-  /// with fdir1 along the rolling direction (NOTES.md: flat cylinder treads give false
+  /// with fdir1 along the rolling direction (docs/simulation.md: flat cylinder treads give false
   /// roll stiffness).
   WheelId AddWheel(BodyId b, const Vec3& axle, double ring_radius, double tube_radius,
                    MaterialId material);

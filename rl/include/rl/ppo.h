@@ -1,7 +1,7 @@
 // PPO (rsl_rl's split): an asymmetric actor-critic with a diagonal Gaussian policy,
 // rollout storage with GAE and time-out bootstrapping, and the clipped-surrogate update
 // with a clipped value loss, entropy bonus, gradient-norm clipping and the adaptive
-// learning rate from the KL. Defaults: IsaacLab's rsl_rl locomotion settings (NOTES.md).
+// learning rate from the KL. Defaults: IsaacLab's rsl_rl locomotion settings (docs/training.md).
 #pragma once
 
 #include <cstdint>
@@ -73,7 +73,7 @@ class NonFiniteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The adaptive rule of NOTES.md applied once: returns the new learning rate.
+/// The adaptive rule of docs/training.md ("PPO and networks") applied once: returns the new learning rate.
 double AdaptLearningRate(double lr, double kl, const PpoConfig& c);
 
 /// Mean KL(old || new) of diagonal Gaussians over a batch (columns).
