@@ -527,6 +527,40 @@ TEST(LineRideEnvTest, CommandFeedforwardStartsDrivingTargetsFromTheCommand) {
   for (std::size_t k = 0; k < stunt_on.size(); ++k) EXPECT_EQ(stunt_on[k], stunt_off[k]) << k;
 }
 
+// randomization.noise_free_share (ours): that share of randomized episodes observes the
+// joints exactly; the others with the joint-position noise N(0, 0.001 rad)
+TEST(LineRideEnvTest, NoiseFreeShareOfEpisodesObservesTheJointsExactly) {
+  LineRideOptions o;
+  o.auto_trigger = false;
+  for (const double share : {0.0, 0.5, 1.0}) {
+    TaskConfig c;
+    c.randomization.noise_free_share = share;
+    auto env = MakeEnv(o, c);
+    int exact = 0;
+    constexpr int kEpisodes = 40;
+    for (int e = 0; e < kEpisodes; ++e) {
+      env->Reset(static_cast<std::uint64_t>(100 + e));
+      std::vector<float> obs(static_cast<std::size_t>(env->num_obs())), priv(PrivilegedObs::kSize);
+      env->Observe(obs, priv);
+      std::array<double, 3> q{};
+      std::array<double, 4> qd{};
+      env->robot().ReadJoints(q, qd);
+      bool same = true;
+      for (int i = 0; i < 3; ++i)
+        same = same && obs[Obs::kJointPos + i] == static_cast<float>(q[static_cast<std::size_t>(i)]);
+      exact += same ? 1 : 0;
+    }
+    if (share == 0.0) {
+      EXPECT_EQ(exact, 0);
+    } else if (share == 1.0) {
+      EXPECT_EQ(exact, kEpisodes);
+    } else {  // binomial(40, 0.5): 10 or fewer (30 or more) has probability 0.1%
+      EXPECT_GT(exact, 10);
+      EXPECT_LT(exact, 30);
+    }
+  }
+}
+
 TEST(LineRideEnvTest, MirroredCommandsAndActionsGiveMirroredObservationsAndEqualRewards) {
   LineRideOptions o;
   o.randomize = false;

@@ -605,7 +605,7 @@ TEST(TrainTest, OlderCheckpointInitsANewRunButDoesNotResume) {
     r.LoadCheckpoint(old);
     ADD_FAILURE() << "a version-2 checkpoint resumed";
   } catch (const common::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 12"),
+    EXPECT_NE(std::string(e.what()).find("checkpoint format version 2, this build reads version 13"),
               std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("umv train --init-from"), std::string::npos) << e.what();

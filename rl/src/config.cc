@@ -101,6 +101,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({d + "action_delay", &dr.action_delay, 0, 0, "-", "action delay U{0, 1} steps"});
   f.push_back({d + "action_delay_unit", &dr.action_delay_unit, 0, 0, "-", "policy (0 or 20 ms) or physics (0 or 5 ms) steps"});
   f.push_back({d + "observation_noise", &dr.observation_noise, 0, 0, "-", "add observation noise"});
+  f.push_back({d + "noise_free_share", &dr.noise_free_share, 0.0, 1.0, "-", "share of episodes without observation noise (ours; 0 = every episode has it)"});
   f.push_back({d + "noise_joint_pos", &dr.noise_joint_pos, 0.0, 10.0, "rad", "joint position noise N(0, s)"});
   f.push_back({d + "noise_joint_vel", &dr.noise_joint_vel, 0.0, 100.0, "rad/s", "joint velocity noise N(0, s)"});
   f.push_back({d + "noise_ang_vel", &dr.noise_ang_vel, 0.0, 100.0, "rad/s", "angular velocity noise U[-s, s]"});

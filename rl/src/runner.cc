@@ -22,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'V', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kCheckpointVersion = 12;
+constexpr std::uint32_t kCheckpointVersion = 13;
 
 void PutNormalizer(BinaryWriter& out, const Normalizer& n) {
   out.PutVector(std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size()));
@@ -206,8 +206,9 @@ std::string CheckpointPayload(const std::string& path, const std::string& data,
   // metrics in the environments' state), 4 (a first layout of those), 5 (before the
   // fork_target_limit reward term), 6 (before the heading observation), 7 (before the
   // physics-step action delay), 8 (before episode.settle_s), 9 (before the speed_error
-  // reward term), 10 (before episode.trigger_max_wait_s) and 11 (stunt metrics with their
-  // padding bytes) have the same networks: fine for --init-from
+  // reward term), 10 (before episode.trigger_max_wait_s), 11 (stunt metrics with their
+  // padding bytes) and 12 (before the episode's observation-noise flag) have the same
+  // networks: fine for --init-from
   const bool older = version >= 2 && version < kCheckpointVersion;
   if (version != kCheckpointVersion && !(networks_only && older))
     throw common::ConfigError(

@@ -79,11 +79,11 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
             fmt::format("{} and {}: both are for stunt {}; give one "
                         "policy per stunt",
                         policies_[j].path, p.path, p.stunt->name));
-    // one environment serves every policy: its action mapping must be the same, and it
-    // observes the heading when any policy does (the others take the first 25 numbers)
+    // one environment serves every policy: its action mapping must be the same (but for the
+    // driving feed-forward, switched with the policy that drives), and it observes the
+    // heading when any policy does (the others take the first 25 numbers)
     const rl::TaskConfig t = TaskOf(p);
-    if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale ||
-        t.actions.command_feedforward != task.actions.command_feedforward)
+    if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale)
       throw common::ConfigError(fmt::format(
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
           "same action mapping",
@@ -188,7 +188,9 @@ std::optional<std::string> Deployment::Stunt(const linerides::StuntCommand& c) {
   }
   // switch to the stunt's policy while driving, then trigger
   if (index != active_) {
-    env_->SetStunt(policies_[static_cast<std::size_t>(index)].stunt);
+    const StuntPolicy& p = policies_[static_cast<std::size_t>(index)];
+    env_->SetStunt(p.stunt);
+    env_->SetCommandFeedforward(TaskOf(p).actions.command_feedforward);
     active_ = index;
   }
   env_->TriggerStunt();

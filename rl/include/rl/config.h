@@ -108,6 +108,10 @@ struct RandomizationConfig {
   /// DelayedPDActuator counts physics steps; the paper's table says "steps")
   std::string action_delay_unit = "policy";
   bool observation_noise = true;
+  /// Share of episodes without observation noise (ours; 0: every episode has it). A policy
+  /// that only ever saw noise can come to need it: one circled at 0.4 m/s when told to
+  /// stand still without noise, and stood with it (docs/training.md, "Driving commands").
+  double noise_free_share = 0.0;
   double noise_joint_pos = 0.001;   ///< N(0, s) [rad]
   double noise_joint_vel = 0.1;     ///< N(0, s) [rad/s]
   double noise_ang_vel = 0.1;       ///< U[-s, s] [rad/s]

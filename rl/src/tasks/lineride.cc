@@ -141,6 +141,9 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   const bool physics_delay = dr.action_delay_unit == "physics";
   randomization_.action_delay_steps = physics_delay ? 0 : delay;
   randomization_.action_delay_physics_steps = physics_delay ? delay : 0;
+  // (drawn only when some episodes go without noise: the other runs keep their streams)
+  observation_noise_ = rand && dr.observation_noise &&
+                       !(dr.noise_free_share > 0.0 && rng_.Uniform(0.0, 1.0) < dr.noise_free_share);
   RobotStart start;
   start.yaw = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
   start.speed = Sample(rng_, config_.episode.initial_speed);
@@ -550,7 +553,7 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
 
 void LineRideEnv::ComputeObservation(const BaseState& b) {
   const auto& dr = config_.randomization;
-  const bool noise = options_.randomize && dr.observation_noise;
+  const bool noise = observation_noise_;
   const Eigen::Matrix3d R = b.orientation.toRotationMatrix();
   std::array<double, 3> q{};
   std::array<double, 4> qd{};
@@ -623,6 +626,7 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   tracker_.SaveState(out);
   out.Put(rng_.state());
   out.Put(randomization_);
+  out.Put(observation_noise_);
   out.Put(mode_);
   out.Put(time_);
   out.Put(steps_);
@@ -666,6 +670,7 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   tracker_.LoadState(in);
   rng_.set_state(in.Get<std::array<std::uint64_t, 4>>());
   randomization_ = in.Get<PhysicsRandomization>();
+  observation_noise_ = in.Get<bool>();
   mode_ = in.Get<Mode>();
   time_ = in.Get<double>();
   steps_ = in.Get<int>();

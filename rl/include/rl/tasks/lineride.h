@@ -186,6 +186,9 @@ class LineRideEnv final : public Env {
   bool stunt_requested() const { return stunt_requested_; }
   /// Sets the driving command (deployment; used when options.auto_commands is false).
   void SetCommand(const DrivingCommand& command);
+  /// Turns actions.command_feedforward on or off (deployment: the driving policy's mapping;
+  /// it matters in driving mode only).
+  void SetCommandFeedforward(bool on) { config_.actions.command_feedforward = on; }
   /// Switches to another stunt for the next trigger (deployment with one policy per stunt).
   /// False, and nothing changes, in stunt mode.
   bool SetStunt(std::shared_ptr<const StuntSpec> stunt);
@@ -259,6 +262,7 @@ class LineRideEnv final : public Env {
 
   // episode state
   PhysicsRandomization randomization_;
+  bool observation_noise_ = false;  ///< this episode's observations are noisy
   Mode mode_ = Mode::kDriving;
   double time_ = 0.0;
   int steps_ = 0;
