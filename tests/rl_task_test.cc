@@ -419,6 +419,23 @@ std::unique_ptr<LineRideEnv> OneDrivingStep(const TaskConfig& c, const DrivingCo
 
 // rewards.yaw_rate_tracking_sigma and rewards.yaw_rate_error (ours): the yaw-rate kernel's
 // width and a linear pull, like the speed's
+// rewards.track_stand_speed_sigma (ours): the speed kernel's width while the command is a
+// track-stand (speed and yaw rate 0), speed_tracking_sigma otherwise
+TEST(LineRideEnvTest, TrackStandSpeedSigmaNarrowsTheSpeedKernelForATrackStandOnly) {
+  TaskConfig c;
+  c.rewards.track_stand_speed_sigma = 0.25;
+  for (const DrivingCommand& command : {DrivingCommand{0.0, 0.0, {0.5, 0.5}},
+                                        DrivingCommand{0.0, 0.3, {0.5, 0.5}},
+                                        DrivingCommand{0.4, 0.0, {0.5, 0.5}}}) {
+    const auto env = OneDrivingStep(c, command);
+    const double dv = env->last_tracking().speed_error;
+    ASSERT_GT(std::abs(dv), 0.05);
+    const double sigma = command.speed == 0.0 && command.yaw_rate == 0.0 ? 0.25 : 1.0;
+    EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm],
+                3.0 * std::exp(-dv * dv / (sigma * sigma)) * kDt, 1e-12) << command.yaw_rate;
+  }
+}
+
 TEST(LineRideEnvTest, YawRateSigmaAndErrorShapeTheYawRateTerms) {
   for (const double sigma : {1.0, 0.5}) {
     TaskConfig c;

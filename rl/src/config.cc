@@ -74,6 +74,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "stunt_success", &w.stunt_success, -1e6, 1e6, "-", "once per finished stunt"});
   f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2 / sigma^2)"});
   f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
+  f.push_back({r + "track_stand_speed_sigma", &w.track_stand_speed_sigma, 0.0, 100.0, "m/s", "that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)"});
   f.push_back({r + "speed_error", &w.speed_error, -1e6, 0.0, "1/m", "times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)"});
   f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
   f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});

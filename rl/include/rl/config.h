@@ -72,6 +72,9 @@ struct RewardConfig {
   double stunt_success = 10.0;         ///< once per finished stunt (not in the paper)
   double speed_tracking = 3.0;        ///< times exp(-|v - v_cmd|^2 / sigma^2), per second
   double speed_tracking_sigma = 1.0;  ///< [m/s] that sigma (the paper's kernel: 1; ours)
+  /// [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0: the
+  /// same as speed_tracking_sigma (ours)
+  double track_stand_speed_sigma = 0.0;
   /// times |v - v_cmd|, per second, in driving mode (ours; <= 0, 0 = off): a pull toward the
   /// command at any distance, where the narrowed kernel is flat [1/m]
   double speed_error = 0.0;

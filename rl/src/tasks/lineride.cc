@@ -479,7 +479,10 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double dw = yaw_rate - command_.yaw_rate;
       const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
       tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
-      const double sv = dv / w.speed_tracking_sigma;
+      const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
+      const double sv = dv / (track_stand && w.track_stand_speed_sigma > 0.0
+                                  ? w.track_stand_speed_sigma
+                                  : w.speed_tracking_sigma);
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
       const double sw = dw / w.yaw_rate_tracking_sigma;
