@@ -1399,6 +1399,8 @@ TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
   recipe.rewards.speed_tracking = 10.0;
   recipe.rewards.yaw_rate_tracking = 10.0;
   recipe.episode.switch_s = {3.0, 8.0};
+  recipe.actions.command_feedforward = true;
+  recipe.randomization.noise_free_share = 0.25;
   EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task), FormatTaskConfig(recipe));
   auto error = [](const std::string& yaml) {
     try {

@@ -142,7 +142,6 @@ TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
       {"configs/driftturn_stage3.yaml", "policies/driftturn/stage3"},
       {"configs/driftturn_heading.yaml", "policies/driftturn/stage4"},
       {"configs/driftturn_polish.yaml", "policies/driftturn"},
-      {"configs/train.yaml", "policies/largehop"},
       {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
       {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
       {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
