@@ -427,6 +427,7 @@ TEST(OnnxExportTest, CheckerPassesAndOutputsMatchTheActor) {
                         "meta stunt_file stunts/minihop.yaml",
                         "meta iterations 1234",
                         "meta env_steps 5000000123",
+                        "meta command_feedforward false",
                         "nodes Gemm Elu Gemm Elu Gemm",
                     }));
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/fields.h"
+#include "rl/runner.h"
 
 namespace rl {
 namespace {
@@ -70,6 +71,10 @@ void ExportOnnx(const Policy& policy, const std::string& path) {
   AddMetadata(model, "stunt_file", policy.stunt_file);
   AddMetadata(model, "iterations", std::to_string(policy.iterations));
   AddMetadata(model, "env_steps", std::to_string(policy.env_steps));
+  // how its actions map to targets in driving mode: "true" adds the command (the boing at
+  // its posture command, the rear wheel at the speed command) to scale * action
+  AddMetadata(model, "command_feedforward",
+              PolicyTask(policy, path).actions.command_feedforward ? "true" : "false");
 
   onnx::GraphProto* graph = model.mutable_graph();
   graph->set_name("umv_policy");
