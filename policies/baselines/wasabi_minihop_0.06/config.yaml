@@ -52,12 +52,14 @@ task:
     stunt_success: 10                    # [-] once per finished stunt
     speed_tracking: 10                   # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
     speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
+    track_stand_speed_sigma: 0           # [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
     speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
     posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
+    posture_error: 0                     # [1/(rad s)] times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
     contact_force: -1e-06                # [1/(N^2 s)] max(F - threshold, 0)^2
@@ -88,6 +90,7 @@ task:
     action_delay: true                   # [-] action delay U{0, 1} steps
     action_delay_unit: "policy"          # [-] policy (0 or 20 ms) or physics (0 or 5 ms) steps
     observation_noise: true              # [-] add observation noise
+    noise_free_share: 0.25               # [-] share of episodes without observation noise (ours; 0 = every episode has it)
     noise_joint_pos: 0.001               # [rad] joint position noise N(0, s)
     noise_joint_vel: 0.1                 # [rad/s] joint velocity noise N(0, s)
     noise_ang_vel: 0.1                   # [rad/s] angular velocity noise U[-s, s]
@@ -103,6 +106,7 @@ task:
     scale_lower_body: 0.5                # [rad] lower-body target = nominal + scale * a
     scale_fork: 0.5                      # [rad] fork target = scale * a
     scale_rear_wheel: 10                 # [rad/s] rear wheel rate target = scale * a
+    command_feedforward: true            # [-] driving mode: targets start from the command (boing posture, rear wheel at the speed) instead of the nominal (ours)
   observations:
     heading: false                       # [-] actor also sees sin, cos of its heading in the trigger frame (ours)
   curriculum:
@@ -119,8 +123,8 @@ task:
     eval_every: 50                       # [-] iterations between those evaluations
 
 ppo:
-  actor_hidden: [64, 64]                 # [-] actor hidden layer sizes (ELU)
-  critic_hidden: [64, 64]                # [-] critic hidden layer sizes (ELU)
+  actor_hidden: [128, 128]               # [-] actor hidden layer sizes (ELU)
+  critic_hidden: [128, 128]              # [-] critic hidden layer sizes (ELU)
   init_noise_std: 1                      # [-] initial action standard deviation
   max_noise_std: 1                       # [-] action standard deviation upper bound
   final_max_noise_std: 0.2               # [-] that bound at the run's last iteration, falling linearly from max_noise_std (ours; 0 = constant)
