@@ -16,8 +16,6 @@
 namespace service {
 namespace {
 
-rl::TaskConfig TaskOf(const StuntPolicy& p) { return rl::PolicyTask(p.policy, p.path); }
-
 // one field of a driving command: finite and inside [lo, hi], else the reason it is refused
 std::optional<std::string> CheckField(const char* name, double v, double lo, double hi,
                                       const char* unit) {
@@ -42,7 +40,8 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
   StuntPolicy p;
   p.path = path;
   p.policy = rl::LoadPolicy(path);
-  const int num_obs = rl::Obs::Size(TaskOf(p).observations.heading, false);
+  p.task = rl::PolicyTask(p.policy, path);
+  const int num_obs = rl::Obs::Size(p.task.observations.heading, false);
   if (p.policy.num_obs() != num_obs || p.policy.num_actions() != 4)
     throw common::ConfigError(fmt::format(
         "{}: the policy takes {} observations and gives {} actions; the LineRides UMV task "
@@ -63,7 +62,7 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
 Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig& config)
     : policies_(std::move(policies)), config_(config) {
   if (policies_.empty()) throw common::ConfigError("umv serve: give at least one --policy");
-  rl::TaskConfig task = TaskOf(policies_.front());
+  rl::TaskConfig task = policies_.front().task;
   limits_.speed_min(task.commands.speed.min);
   limits_.speed_max(task.commands.speed.max);
   limits_.yaw_rate_min(task.commands.yaw_rate.min);
@@ -82,7 +81,7 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
     // one environment serves every policy: its action mapping must be the same (but for the
     // driving feed-forward, switched with the policy that drives), and it observes the
     // heading when any policy does (the others take the first 25 numbers)
-    const rl::TaskConfig t = TaskOf(p);
+    const rl::TaskConfig& t = p.task;
     if (t.actions.clip != task.actions.clip || t.actions.scale != task.actions.scale)
       throw common::ConfigError(fmt::format(
           "{}: task.actions differs from {}'s; one service runs policies trained with the "
@@ -190,7 +189,7 @@ std::optional<std::string> Deployment::Stunt(const linerides::StuntCommand& c) {
   if (index != active_) {
     const StuntPolicy& p = policies_[static_cast<std::size_t>(index)];
     env_->SetStunt(p.stunt);
-    env_->SetCommandFeedforward(TaskOf(p).actions.command_feedforward);
+    env_->SetCommandFeedforward(p.task.actions.command_feedforward);
     active_ = index;
   }
   env_->TriggerStunt();

@@ -27,6 +27,7 @@ struct StuntPolicy {
   std::shared_ptr<const rl::StuntSpec> stunt;
   std::string stunt_file;  ///< the stunt file actually loaded
   std::string key;         ///< lowercase file stem, e.g. "minihop"
+  rl::TaskConfig task;     ///< the task it was trained on (parsed once from its configuration)
 };
 
 /// Loads a policy and the stunt file it names. Throws common::ConfigError naming the file
