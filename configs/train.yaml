@@ -118,6 +118,7 @@ task:
     assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
+    demote_below: 0                      # [-] success rate over a window below which the level steps back (ours; 0 = never)
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
     eval_every: 50                       # [-] iterations between those evaluations

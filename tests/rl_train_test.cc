@@ -368,6 +368,43 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
   });
 }
 
+// curriculum.demote_below: a window that failed too often steps the level back by height_step,
+// never below height_start; one that promotes does not demote
+TEST(TrainTest, CurriculumStepsBackAfterAWindowThatFailedAndStopsAtItsStart) {
+  TrainConfig c = SmallConfig(5, 40);
+  c.task.curriculum.height_start = 0.4;
+  c.task.curriculum.height_step = 0.25;
+  c.task.curriculum.promote_at = 0.0;
+  c.task.curriculum.window = 1;
+  const fs::path dir = FreshDir("curriculum_demote");
+  {  // up to 0.9 first
+    OnPolicyRunner up(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+    std::atomic<bool> stop{false};
+    up.Learn(&stop, [&](const IterationLog& it) { stop = it.curriculum_level > 0.8; });
+    ASSERT_DOUBLE_EQ(up.curriculum_level(), 0.9);
+  }
+  // then a curriculum that promotes only a window without a failure, and demotes any other
+  c.task.curriculum.promote_at = 1.0;
+  c.task.curriculum.demote_below = 1.0;
+  OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
+  r.Resume();
+  double expected = 0.9;
+  int demotions = 0;
+  r.Learn(nullptr, [&](const IterationLog& it) {
+    if (it.stunts_triggered > 0 && expected < 1.0) {
+      if (it.stunts_succeeded == it.stunts_triggered) {
+        expected = std::min(1.0, expected + 0.25);
+      } else if (expected > 0.4) {
+        expected = std::max(0.4, expected - 0.25);
+        ++demotions;
+      }
+    }
+    EXPECT_NEAR(it.curriculum_level, expected, 1e-12) << it.iteration;
+  });
+  EXPECT_GE(demotions, 2);  // the test must see the level step back, and reach its start
+  EXPECT_NEAR(r.curriculum_level(), expected, 1e-12);
+}
+
 // curriculum.eval_episodes: the runner promotes on an evaluation of the mean action every
 // eval_every iterations, and that evaluation is exactly umv eval's (Evaluate) on the policy
 // of that iteration, at the level it stood at, on the run's own evaluation seeds.

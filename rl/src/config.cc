@@ -132,6 +132,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "assist_in_flight_only", &cu.assist_in_flight_only, 0, 0, "-", "the assist only while no wheel touches the ground (ours)"});
   f.push_back({h + "height_step", &cu.height_step, 0.001, 1.0, "-", "height scale added at each promotion"});
   f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
+  f.push_back({h + "demote_below", &cu.demote_below, 0.0, 1.0, "-", "success rate over a window below which the level steps back (ours; 0 = never)"});
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});
   f.push_back({h + "eval_episodes", &cu.eval_episodes, 0, 100000, "-", "0: promote on training success; N: on N evaluation episodes (the mean action, ours)"});
   f.push_back({h + "eval_every", &cu.eval_every, 1, 1000000, "-", "iterations between those evaluations"});

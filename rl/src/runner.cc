@@ -397,18 +397,29 @@ void OnPolicyRunner::UpdateCurriculum(IterationLog& log) {
     }
     log.curriculum_eval = rate[0];
     if (rate[0] >= c.promote_at) Promote();
+    else if (rate[0] < c.demote_below) Demote();
     return;
   }
   window_triggered_ += log.stunts_triggered;
   window_succeeded_ += log.stunts_succeeded;
   if (window_triggered_ < c.window) return;
   if (window_succeeded_ >= c.promote_at * window_triggered_) Promote();
+  else if (window_succeeded_ < c.demote_below * window_triggered_) Demote();
   window_triggered_ = window_succeeded_ = 0;
 }
 
 void OnPolicyRunner::Promote() {
   level_ = level_ + config_.task.curriculum.height_step;
   if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
+  envs_->SetDifficulty(level_);
+  if (critic_) BuildReference();
+}
+
+void OnPolicyRunner::Demote() {
+  const CurriculumConfig& c = config_.task.curriculum;
+  const double lower = std::max(c.height_start, level_ - c.height_step);
+  if (lower >= level_) return;
+  level_ = lower;
   envs_->SetDifficulty(level_);
   if (critic_) BuildReference();
 }

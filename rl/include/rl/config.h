@@ -142,7 +142,8 @@ struct ObservationConfig {
 };
 
 /// A curriculum: the level starts at height_start and grows by height_step each time the
-/// stunts of the last `window` triggers succeeded often enough. At a level the guideline's
+/// stunts of the last `window` triggers succeeded often enough (and, with demote_below, steps
+/// back when they failed too often). At a level the guideline's
 /// heights are scaled by it, the margin and key-orientation thresholds are widened by up to
 /// margin_start and threshold_start, and the stunt is cut to length_start of its waypoints
 /// at the start (StuntAtLevel in rl/tasks/lineride.h).
@@ -159,6 +160,10 @@ struct CurriculumConfig {
   bool assist_in_flight_only = false;
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
+  /// A window whose success rate is below this steps the level back by height_step, down to
+  /// height_start (ours; 0 = never): a level the policy cannot do yet is left for an easier one
+  /// instead of being trained on without success until the policy learns to avoid the stunt.
+  double demote_below = 0.0;
   int window = 200;           ///< triggered stunts per window [-]
   /// 0: promote on the training window's success, measured under the exploration noise.
   /// N > 0 (ours): every eval_every iterations run N episodes of umv eval's protocol (the mean

@@ -152,6 +152,7 @@ class OnPolicyRunner {
   // runner.driving_share); true when none may
   bool ApplyDrivingPhase();
   void Promote();
+  void Demote();
   void ReadCheckpoint(const std::string& path, bool networks_only);
   // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference
   // transitions of the current level and the policy transitions of this iteration
