@@ -419,20 +419,28 @@ std::unique_ptr<LineRideEnv> OneDrivingStep(const TaskConfig& c, const DrivingCo
 
 // rewards.yaw_rate_tracking_sigma and rewards.yaw_rate_error (ours): the yaw-rate kernel's
 // width and a linear pull, like the speed's
-// rewards.track_stand_speed_sigma (ours): the speed kernel's width while the command is a
-// track-stand (speed and yaw rate 0), speed_tracking_sigma otherwise
-TEST(LineRideEnvTest, TrackStandSpeedSigmaNarrowsTheSpeedKernelForATrackStandOnly) {
+// rewards.track_stand_speed_sigma and track_stand_yaw_rate_sigma (ours): the speed and
+// yaw-rate kernels' widths while the command is a track-stand (speed and yaw rate 0),
+// speed_tracking_sigma and yaw_rate_tracking_sigma otherwise
+TEST(LineRideEnvTest, TrackStandSigmasNarrowTheKernelsForATrackStandOnly) {
   TaskConfig c;
   c.rewards.track_stand_speed_sigma = 0.25;
+  c.rewards.track_stand_yaw_rate_sigma = 0.4;
   for (const DrivingCommand& command : {DrivingCommand{0.0, 0.0, {0.5, 0.5}},
                                         DrivingCommand{0.0, 0.3, {0.5, 0.5}},
                                         DrivingCommand{0.4, 0.0, {0.5, 0.5}}}) {
     const auto env = OneDrivingStep(c, command);
-    const double dv = env->last_tracking().speed_error;
+    // steered until it turns, so that the yaw-rate kernel has an error to weigh
+    for (int i = 0; i < 25; ++i) (void)env->Step(std::vector<float>{0.0f, 0.0f, 1.0f, 0.5f});
+    const double dv = env->last_tracking().speed_error, dw = env->last_tracking().yaw_rate_error;
     ASSERT_GT(std::abs(dv), 0.05);
-    const double sigma = command.speed == 0.0 && command.yaw_rate == 0.0 ? 0.25 : 1.0;
+    ASSERT_GT(std::abs(dw), 0.05);
+    const bool stand = command.speed == 0.0 && command.yaw_rate == 0.0;
+    const double sv = stand ? 0.25 : 1.0, sw = stand ? 0.4 : 1.0;
     EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm],
-                3.0 * std::exp(-dv * dv / (sigma * sigma)) * kDt, 1e-12) << command.yaw_rate;
+                3.0 * std::exp(-dv * dv / (sv * sv)) * kDt, 1e-12) << command.yaw_rate;
+    EXPECT_NEAR(env->last_terms()[kYawRateTrackingTerm],
+                3.0 * std::exp(-dw * dw / (sw * sw)) * kDt, 1e-12) << command.yaw_rate;
   }
 }
 
@@ -1400,7 +1408,9 @@ TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
   recipe.rewards.yaw_rate_tracking = 10.0;
   recipe.episode.switch_s = {3.0, 8.0};
   recipe.actions.command_feedforward = true;
-  recipe.randomization.noise_free_share = 0.25;
+  recipe.randomization.noise_free_share = 0.5;
+  recipe.rewards.track_stand_speed_sigma = 0.5;
+  recipe.curriculum.demote_below = 0.3;
   EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task), FormatTaskConfig(recipe));
   auto error = [](const std::string& yaml) {
     try {

@@ -192,37 +192,36 @@ TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
 
 // The robot obeys its driving commands over DDS: `umv client` measures, for each drive line,
 // the speed and yaw rate in the states after its first second, and they must follow each
-// command within the driving floors (0.25 m/s, 0.3 rad/s): riding and turning left and
-// right alike; standing within a looser guard (below). (Backing up is not learned yet:
-// docs/training.md, "Driving commands".)
+// command within the driving floors (0.25 m/s, 0.3 rad/s): riding, standing, backing up and
+// turning left and right alike; the track-stand's yaw rate within a looser guard (below).
 TEST_F(ServiceTest, DrivingCommandsAreFollowedWithinTheFloors) {
   Start(10.0);
   const umv_test::UmvRun r = RunScript(
       "drive 1.0 0 for 2    # up to speed (not measured)\n"
-      "drive 1.0 0 for 5\ndrive 0 0 for 5\n"
+      "drive 1.0 0 for 5\ndrive 0 0 for 5\ndrive -0.5 0 for 5\n"
       "drive 1.5 0 for 2    # up to speed again (not measured)\n"
       "drive 1.5 1 for 5\ndrive 1.5 -1 for 5\n");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   std::vector<nlohmann::json> legs;
   for (const nlohmann::json& j : JsonLines(r.out))
-    if (j["type"] == "drive" && j["line"] != 1 && j["line"] != 4) legs.push_back(j);  // not the run-ups
-  ASSERT_EQ(legs.size(), 4u) << r.out;
+    if (j["type"] == "drive" && j["line"] != 1 && j["line"] != 5) legs.push_back(j);  // not the run-ups
+  ASSERT_EQ(legs.size(), 5u) << r.out;
   for (const nlohmann::json& leg : legs) {
     SCOPED_TRACE(leg.dump());
     EXPECT_GT(leg["states"].get<int>(), 20);
+    EXPECT_LT(leg["speed_error"].get<double>(), 0.25);
     if (leg["speed_cmd"] == 0.0) {
-      // the track-stand's floors (|v| under 0.15 m/s) are not met without sensor noise: the
-      // shipped MiniHop circles at about 0.42 m/s, 0.23 rad/s (docs/training.md, "Driving
-      // commands"); a regression guard until then
-      EXPECT_LT(leg["speed_error"].get<double>(), 0.5);
-      EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.3);
+      // without sensor noise the shipped MiniHop's track-stand drifts into a slow circle,
+      // about 0.22 m/s at -0.3 rad/s (docs/training.md, "Driving commands"): a regression
+      // guard on its yaw rate until that is cured
+      EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.4);
       continue;
     }
-    EXPECT_LT(leg["speed_error"].get<double>(), 0.25);
     EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.3);
   }
+  EXPECT_LT(legs[2]["speed_mean"].get<double>(), -0.25);  // it backs up
   // left and right alike: the two turns' yaw rates within 20% of each other
-  const double left = legs[2]["yaw_rate_mean"].get<double>(), right = legs[3]["yaw_rate_mean"].get<double>();
+  const double left = legs[3]["yaw_rate_mean"].get<double>(), right = legs[4]["yaw_rate_mean"].get<double>();
   EXPECT_GT(left, 0.0);
   EXPECT_LT(right, 0.0);
   EXPECT_NEAR(left, -right, 0.2 * std::max(left, -right));

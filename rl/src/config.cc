@@ -78,6 +78,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "speed_error", &w.speed_error, -1e6, 0.0, "1/m", "times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)"});
   f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
   f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});
+  f.push_back({r + "track_stand_yaw_rate_sigma", &w.track_stand_yaw_rate_sigma, 0.0, 100.0, "rad/s", "that sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)"});
   f.push_back({r + "yaw_rate_error", &w.yaw_rate_error, -1e6, 0.0, "s/rad", "times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)"});
   f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2 / sigma^2)"});
   f.push_back({r + "posture_tracking_sigma", &w.posture_tracking_sigma, 0.01, 100.0, "rad", "that sigma: 1 is the paper's kernel (ours)"});

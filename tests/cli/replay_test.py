@@ -95,8 +95,10 @@ def main():
             "--threads", "1", "--record", rec2)
         over = os.path.join(tmp, "overlay.html")
         run("replay", rec, rec2, "--align", "--out", over)
+        trials2 = sum(1 for l in map(json.loads, open(rec2)) if l.get("event") == "triggered")
+        assert trials2 >= 1, "the second recording has no stunt"
         state, requests, text = status(over, "#t=0.3&paused=1")
-        assert state == "ready" and "6 trial(s)" in text, f"{state}: {text}"
+        assert state == "ready" and f"{3 + trials2} trial(s)" in text, f"{state}: {text}"
 
         # broken recordings: exit 2, a message naming the file and the problem, nothing written
         open(page, "w").write("keep me")

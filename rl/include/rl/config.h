@@ -80,6 +80,9 @@ struct RewardConfig {
   double speed_error = 0.0;
   double yaw_rate_tracking = 3.0;     ///< times exp(-|w - w_cmd|^2 / sigma^2), per second
   double yaw_rate_tracking_sigma = 1.0;  ///< [rad/s] that sigma (the paper's kernel: 1; ours)
+  /// [rad/s] that sigma while the command is a track-stand; 0: the same as
+  /// yaw_rate_tracking_sigma (ours)
+  double track_stand_yaw_rate_sigma = 0.0;
   /// times |w - w_cmd|, per second, in driving mode (ours; <= 0, 0 = off) [s/rad]
   double yaw_rate_error = 0.0;
   double posture_tracking = 3.0;      ///< times exp(-|rho - rho_cmd|^2 / sigma^2), per second

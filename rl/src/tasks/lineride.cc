@@ -485,7 +485,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
                                   : w.speed_tracking_sigma);
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-      const double sw = dw / w.yaw_rate_tracking_sigma;
+      const double sw = dw / (track_stand && w.track_stand_yaw_rate_sigma > 0.0
+                                  ? w.track_stand_yaw_rate_sigma
+                                  : w.yaw_rate_tracking_sigma);
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
       terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
       const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
