@@ -52,10 +52,11 @@ task:
     stunt_success: 10                    # [-] once per finished stunt
     speed_tracking: 10                   # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
     speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
-    track_stand_speed_sigma: 0           # [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
+    track_stand_speed_sigma: 0.5         # [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
     speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
+    track_stand_yaw_rate_sigma: 0        # [rad/s] that sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
     posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
@@ -90,7 +91,7 @@ task:
     action_delay: true                   # [-] action delay U{0, 1} steps
     action_delay_unit: "policy"          # [-] policy (0 or 20 ms) or physics (0 or 5 ms) steps
     observation_noise: true              # [-] add observation noise
-    noise_free_share: 0.25               # [-] share of episodes without observation noise (ours; 0 = every episode has it)
+    noise_free_share: 0.5                # [-] share of episodes without observation noise (ours; 0 = every episode has it)
     noise_joint_pos: 0.001               # [rad] joint position noise N(0, s)
     noise_joint_vel: 0.1                 # [rad/s] joint velocity noise N(0, s)
     noise_ang_vel: 0.1                   # [rad/s] angular velocity noise U[-s, s]
@@ -118,6 +119,7 @@ task:
     assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
+    demote_below: 0.3                    # [-] success rate over a window below which the level steps back (ours; 0 = never)
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
     eval_every: 50                       # [-] iterations between those evaluations
