@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Interoperability: umv serve (Fast DDS, its default transport: UDPv4 on 127.0.0.1) and a
 # client built on Cyclone DDS, whose only settings are the loopback interface and the
-# service's address as a unicast peer. The client must read states, trigger a MiniHop and
-# get its successful result. Run from the repository root: cyclone_interop.sh UMV CLIENT
+# service's address as a unicast peer. The client must read states, ride at 1 m/s, trigger a
+# MiniHop and get its successful result. Run from the repository root: cyclone_interop.sh UMV CLIENT
 set -euo pipefail
 umv="$1" client="$2"
 domain=$((228 + $$ % 4))
