@@ -409,17 +409,18 @@ void OnPolicyRunner::UpdateCurriculum(IterationLog& log) {
 }
 
 void OnPolicyRunner::Promote() {
-  level_ = level_ + config_.task.curriculum.height_step;
-  if (level_ > 1.0 - 1e-9) level_ = 1.0;  // 0.4 + 6 x 0.1 is 0.9999999999999999
-  envs_->SetDifficulty(level_);
-  if (critic_) BuildReference();
+  const double higher = level_ + config_.task.curriculum.height_step;
+  SetLevel(higher > 1.0 - 1e-9 ? 1.0 : higher);  // 0.4 + 6 x 0.1 is 0.9999999999999999
 }
 
 void OnPolicyRunner::Demote() {
   const CurriculumConfig& c = config_.task.curriculum;
   const double lower = std::max(c.height_start, level_ - c.height_step);
-  if (lower >= level_) return;
-  level_ = lower;
+  if (lower < level_) SetLevel(lower);
+}
+
+void OnPolicyRunner::SetLevel(double level) {
+  level_ = level;
   envs_->SetDifficulty(level_);
   if (critic_) BuildReference();
 }

@@ -153,6 +153,7 @@ class OnPolicyRunner {
   bool ApplyDrivingPhase();
   void Promote();
   void Demote();
+  void SetLevel(double level);
   void ReadCheckpoint(const std::string& path, bool networks_only);
   // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference
   // transitions of the current level and the policy transitions of this iteration
