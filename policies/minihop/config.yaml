@@ -56,6 +56,7 @@ task:
     speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
+    track_stand_yaw_rate_sigma: 0        # [rad/s] that sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)
     yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
     posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
@@ -118,6 +119,7 @@ task:
     assist_in_flight_only: false         # [-] the assist only while no wheel touches the ground (ours)
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
+    demote_below: 0.3                    # [-] success rate over a window below which the level steps back (ours; 0 = never)
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
     eval_every: 50                       # [-] iterations between those evaluations
@@ -161,7 +163,7 @@ runner:
   num_envs: 256                          # [-] parallel environments
   iterations: 3000                       # [-] iterations of the run
   threads: 1                             # [-] worker threads
-  seed: 1                                # [-] random seed of the run
+  seed: 2                                # [-] random seed of the run
   checkpoint_every: 50                   # [-] iterations between checkpoints
   time_budget_s: 0                       # [s] stop after this wall time, 0 = none
   driving_only: false                    # [-] never trigger the stunt
