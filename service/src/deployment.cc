@@ -62,7 +62,7 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
 Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig& config)
     : policies_(std::move(policies)), config_(config) {
   if (policies_.empty()) throw common::ConfigError("umv serve: give at least one --policy");
-  rl::TaskConfig task = policies_.front().task;
+  rl::TaskConfig task = policies_.front().task;  // a copy: it gains the heading below
   limits_.speed_min(task.commands.speed.min);
   limits_.speed_max(task.commands.speed.max);
   limits_.yaw_rate_min(task.commands.yaw_rate.min);

@@ -145,11 +145,11 @@ struct ObservationConfig {
 };
 
 /// A curriculum: the level starts at height_start and grows by height_step each time the
-/// stunts of the last `window` triggers succeeded often enough (and, with demote_below, steps
-/// back when they failed too often). At a level the guideline's
-/// heights are scaled by it, the margin and key-orientation thresholds are widened by up to
-/// margin_start and threshold_start, and the stunt is cut to length_start of its waypoints
-/// at the start (StuntAtLevel in rl/tasks/lineride.h).
+/// stunts of the last `window` triggers succeeded often enough, and with demote_below steps
+/// back when they failed too often. At a level the guideline's heights are scaled by it, the
+/// margin and key-orientation thresholds are widened by up to margin_start and
+/// threshold_start, and the stunt is cut to length_start of its waypoints at the start
+/// (StuntAtLevel in rl/tasks/lineride.h).
 struct CurriculumConfig {
   double height_start = 0.4;  ///< level (height scale) at the start; 1 = no curriculum [-]
   double margin_start = 1.0;  ///< margin factor at the start, 1 at level 1 [-]

@@ -479,15 +479,15 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const double dw = yaw_rate - command_.yaw_rate;
       const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
       tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
+      // a track-stand's own kernel width where one is set (0 = the command's usual one)
       const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
-      const double sv = dv / (track_stand && w.track_stand_speed_sigma > 0.0
-                                  ? w.track_stand_speed_sigma
-                                  : w.speed_tracking_sigma);
+      const auto sigma = [track_stand](double stand, double usual) {
+        return track_stand && stand > 0.0 ? stand : usual;
+      };
+      const double sv = dv / sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-      const double sw = dw / (track_stand && w.track_stand_yaw_rate_sigma > 0.0
-                                  ? w.track_stand_yaw_rate_sigma
-                                  : w.yaw_rate_tracking_sigma);
+      const double sw = dw / sigma(w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
       terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
       terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
       const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
