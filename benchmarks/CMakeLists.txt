@@ -7,17 +7,17 @@ target_link_libraries(bench_physics PRIVATE umv_model benchmark::benchmark mujoc
 umv_set_warnings(bench_physics)
 
 add_executable(bench_env bench_env.cc)
-target_link_libraries(bench_env PRIVATE umv_rl benchmark::benchmark)
+target_link_libraries(bench_env PRIVATE umv_rl_tasks benchmark::benchmark)
 target_compile_definitions(bench_env PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_env)
 
 add_executable(bench_train bench_train.cc)
-target_link_libraries(bench_train PRIVATE umv_rl benchmark::benchmark)
+target_link_libraries(bench_train PRIVATE umv_rl_training benchmark::benchmark)
 target_compile_definitions(bench_train PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_train)
 
 add_executable(bench_eval bench_eval.cc)
-target_link_libraries(bench_eval PRIVATE umv_rl benchmark::benchmark)
+target_link_libraries(bench_eval PRIVATE umv_rl_training benchmark::benchmark)
 target_compile_definitions(bench_eval PRIVATE UMV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 umv_set_warnings(bench_eval)
 

@@ -53,6 +53,7 @@ task:
     speed_tracking: 10                   # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
     speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
     track_stand_speed_sigma: 0.5         # [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
+    backward_speed_sigma: 0              # [m/s] that sigma while the speed command is backward (below 0); 0 = speed_tracking_sigma (ours)
     speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
     yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
@@ -120,6 +121,7 @@ task:
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     demote_below: 0.3                    # [-] success rate over a window below which the level steps back (ours; 0 = never)
+    height_min: 0                        # [-] lowest level a demotion reaches, below height_start if set (ours; 0 = height_start)
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
     eval_every: 50                       # [-] iterations between those evaluations

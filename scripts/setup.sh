@@ -14,7 +14,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev                     # logging and formatting
   googletest libgtest-dev libgmock-dev         # tests
   libbenchmark-dev                             # benchmarks
-  libonnx-dev libprotobuf-dev                  # umv export --onnx (rl/src/onnx_export.cc)
+  libonnx-dev libprotobuf-dev                  # umv export --onnx (rl/tools/src/onnx_export.cc)
   coinor-libipopt-dev                          # umv guideline trajopt (trajopt/): IPOPT
   openssl                                      # umv security init (service/security.cc)
   libopenmpi-dev openmpi-bin                   # mpirun -np K umv train (rl/distributed.h)

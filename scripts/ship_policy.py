@@ -23,7 +23,7 @@ def atomic_write(path, text):
 
 
 def policy_iterations(path):
-    """The training iterations a policy file records (rl/src/policy.cc, format version 1: a
+    """The training iterations a policy file records (rl/core/src/policy.cc, format version 1: a
     20-byte header, then the strings stunt, stunt_file and config_yaml, each a uint32 length
     and its bytes, then int64 iterations)."""
     data = open(path, "rb").read()
@@ -32,7 +32,7 @@ def policy_iterations(path):
     (version,) = struct.unpack_from("<I", data, 8)
     if version != 1:
         sys.exit(f"error: {path} has policy format version {version}; this script reads "
-                 "version 1 (update policy_iterations to rl/src/policy.cc's layout)")
+                 "version 1 (update policy_iterations to rl/core/src/policy.cc's layout)")
     offset = 20
     for _ in range(3):
         (n,) = struct.unpack_from("<I", data, offset)

@@ -14,11 +14,21 @@ if(UMV_BUILD_BENCHMARKS)
   set_tests_properties(bench_physics_runs PROPERTIES LABELS smoke TIMEOUT 120)
 endif()
 
-# rl suites: every tests/rl_*_test.cc is one test executable
+# rl suites: every tests/rl_*_test.cc is one test executable, linked with the room of rl/ it
+# tests (rl/CMakeLists.txt) and so with the rooms below it only
+set(UMV_RL_TEST_ROOM_rl_ppo_test core)
+set(UMV_RL_TEST_ROOM_rl_guideline_test tasks)
+set(UMV_RL_TEST_ROOM_rl_wasabi_test tasks)
+set(UMV_RL_TEST_ROOM_rl_policy_test tools)
+set(UMV_RL_TEST_ROOM_rl_recording_test tools)
 file(GLOB UMV_RL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rl_*_test.cc)
 foreach(src IN LISTS UMV_RL_TESTS)
   get_filename_component(name ${src} NAME_WE)
-  umv_add_test(${name} SOURCES ${src} LIBS umv_rl)
+  set(room training)  # the runner reads the configuration files most suites use
+  if(DEFINED UMV_RL_TEST_ROOM_${name})
+    set(room ${UMV_RL_TEST_ROOM_${name}})
+  endif()
+  umv_add_test(${name} SOURCES ${src} LIBS umv_rl_${room})
   add_dependencies(${name} umv)
 endforeach()
 if(UMV_BUILD_BENCHMARKS)
@@ -33,7 +43,7 @@ add_dependencies(trajopt_test umv)
 # data-parallel PPO over MPI: 2 ranks (oversubscribed on a small machine) against one process
 if(TARGET MPI::MPI_CXX AND MPIEXEC_EXECUTABLE)
   add_executable(mpi_ppo_test mpi_ppo_test.cc)
-  target_link_libraries(mpi_ppo_test PRIVATE umv_rl GTest::gtest)
+  target_link_libraries(mpi_ppo_test PRIVATE umv_rl_core GTest::gtest)
   umv_set_warnings(mpi_ppo_test)
   add_test(NAME mpi_ppo_test COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root -np 2
                                      $<TARGET_FILE:mpi_ppo_test> --gtest_color=no)
@@ -46,7 +56,7 @@ if(TARGET MPI::MPI_CXX AND MPIEXEC_EXECUTABLE)
 endif()
 
 # learning on the real task: about a minute, labelled slow (skip locally with -LE slow)
-umv_add_test(learning_test SOURCES learning_test.cc LIBS umv_rl LABELS slow TIMEOUT 900)
+umv_add_test(learning_test SOURCES learning_test.cc LIBS umv_rl_training LABELS slow TIMEOUT 900)
 if(UMV_BUILD_BENCHMARKS)
   add_test(NAME bench_eval_runs COMMAND bench_eval --benchmark_min_time=0.01)
   set_tests_properties(bench_eval_runs PROPERTIES LABELS smoke TIMEOUT 120)

@@ -96,7 +96,7 @@ void Resealed(const FileLoader& file, const std::string& base,
 
 // ---- policy files --------------------------------------------------------------------------
 
-// field offsets of a policy file (format in rl/src/policy.cc)
+// field offsets of a policy file (format in rl/core/src/policy.cc)
 struct PolicyLayout {
   std::size_t stunt_len = 0, config_len = 0, num_sizes = 0, sizes = 0, params = 0,
               log_std_count = 0, norm_count = 0, mean = 0, var = 0, count = 0, end = 0;

@@ -421,14 +421,17 @@ std::unique_ptr<LineRideEnv> OneDrivingStep(const TaskConfig& c, const DrivingCo
 // width and a linear pull, like the speed's
 // rewards.track_stand_speed_sigma and track_stand_yaw_rate_sigma (ours): the speed and
 // yaw-rate kernels' widths while the command is a track-stand (speed and yaw rate 0),
-// speed_tracking_sigma and yaw_rate_tracking_sigma otherwise
-TEST(LineRideEnvTest, TrackStandSigmasNarrowTheKernelsForATrackStandOnly) {
+// speed_tracking_sigma and yaw_rate_tracking_sigma otherwise; backward_speed_sigma the speed
+// kernel's while the speed command is below 0
+TEST(LineRideEnvTest, TrackStandAndBackwardSigmasNarrowTheKernelsForTheirCommandsOnly) {
   TaskConfig c;
   c.rewards.track_stand_speed_sigma = 0.25;
   c.rewards.track_stand_yaw_rate_sigma = 0.4;
+  c.rewards.backward_speed_sigma = 0.6;
   for (const DrivingCommand& command : {DrivingCommand{0.0, 0.0, {0.5, 0.5}},
                                         DrivingCommand{0.0, 0.3, {0.5, 0.5}},
-                                        DrivingCommand{0.4, 0.0, {0.5, 0.5}}}) {
+                                        DrivingCommand{0.4, 0.0, {0.5, 0.5}},
+                                        DrivingCommand{-0.4, 0.0, {0.5, 0.5}}}) {
     const auto env = OneDrivingStep(c, command);
     // steered until it turns, so that the yaw-rate kernel has an error to weigh
     for (int i = 0; i < 25; ++i) (void)env->Step(std::vector<float>{0.0f, 0.0f, 1.0f, 0.5f});
@@ -436,7 +439,7 @@ TEST(LineRideEnvTest, TrackStandSigmasNarrowTheKernelsForATrackStandOnly) {
     ASSERT_GT(std::abs(dv), 0.05);
     ASSERT_GT(std::abs(dw), 0.05);
     const bool stand = command.speed == 0.0 && command.yaw_rate == 0.0;
-    const double sv = stand ? 0.25 : 1.0, sw = stand ? 0.4 : 1.0;
+    const double sv = stand ? 0.25 : command.speed < 0.0 ? 0.6 : 1.0, sw = stand ? 0.4 : 1.0;
     EXPECT_NEAR(env->last_terms()[kSpeedTrackingTerm],
                 3.0 * std::exp(-dv * dv / (sv * sv)) * kDt, 1e-12) << command.yaw_rate;
     EXPECT_NEAR(env->last_terms()[kYawRateTrackingTerm],

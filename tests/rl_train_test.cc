@@ -365,8 +365,9 @@ TEST(TrainTest, CurriculumPromotesAfterEachFullWindow) {
 }
 
 // curriculum.demote_below: a window that failed too often steps the level back by height_step,
-// never below height_start; one that promotes does not demote
-TEST(TrainTest, CurriculumStepsBackAfterAWindowThatFailedAndStopsAtItsStart) {
+// never below height_start, or with curriculum.height_min never below that; one that promotes
+// does not demote
+TEST(TrainTest, CurriculumStepsBackAfterAWindowThatFailedAndStopsAtItsFloor) {
   TrainConfig c = SmallConfig(5, 40);
   c.task.curriculum.height_start = 0.4;
   c.task.curriculum.height_step = 0.25;
@@ -382,6 +383,7 @@ TEST(TrainTest, CurriculumStepsBackAfterAWindowThatFailedAndStopsAtItsStart) {
   // then a curriculum that promotes only a window without a failure, and demotes any other
   c.task.curriculum.promote_at = 1.0;
   c.task.curriculum.demote_below = 1.0;
+  c.task.curriculum.height_min = 0.15;  // one step below the start
   OnPolicyRunner r(c, "stunts/minihop.yaml", umv::UmvParams{}, dir.string());
   r.Resume();
   double expected = 0.9;
@@ -390,14 +392,14 @@ TEST(TrainTest, CurriculumStepsBackAfterAWindowThatFailedAndStopsAtItsStart) {
     if (it.stunts_triggered > 0 && expected < 1.0) {
       if (it.stunts_succeeded == it.stunts_triggered) {
         expected = std::min(1.0, expected + 0.25);
-      } else if (expected > 0.4) {
-        expected = std::max(0.4, expected - 0.25);
+      } else if (expected > 0.15) {
+        expected = std::max(0.15, expected - 0.25);
         ++demotions;
       }
     }
     EXPECT_NEAR(it.curriculum_level, expected, 1e-12) << it.iteration;
   });
-  EXPECT_GE(demotions, 2);  // the test must see the level step back, and reach its start
+  EXPECT_GE(demotions, 3);  // the test must see the level step back past its start to the floor
   EXPECT_NEAR(r.curriculum_level(), expected, 1e-12);
 }
 

@@ -484,7 +484,10 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       const auto sigma = [track_stand](double stand, double usual) {
         return track_stand && stand > 0.0 ? stand : usual;
       };
-      const double sv = dv / sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
+      const double speed_sigma = command_.speed < 0.0 && w.backward_speed_sigma > 0.0
+                                     ? w.backward_speed_sigma
+                                     : sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
+      const double sv = dv / speed_sigma;
       terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
       terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
       const double sw = dw / sigma(w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);

@@ -75,6 +75,9 @@ struct RewardConfig {
   /// [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0: the
   /// same as speed_tracking_sigma (ours)
   double track_stand_speed_sigma = 0.0;
+  /// [m/s] that sigma while the speed command is backward (below 0); 0: the same as
+  /// speed_tracking_sigma (ours)
+  double backward_speed_sigma = 0.0;
   /// times |v - v_cmd|, per second, in driving mode (ours; <= 0, 0 = off): a pull toward the
   /// command at any distance, where the narrowed kernel is flat [1/m]
   double speed_error = 0.0;
@@ -164,9 +167,12 @@ struct CurriculumConfig {
   double height_step = 0.1;   ///< added at each promotion [-]
   double promote_at = 0.8;    ///< success rate over a window that promotes [-]
   /// A window whose success rate is below this steps the level back by height_step, down to
-  /// height_start (ours; 0 = never): a level the policy cannot do yet is left for an easier one
+  /// height_min (ours; 0 = never): a level the policy cannot do yet is left for an easier one
   /// instead of being trained on without success until the policy learns to avoid the stunt.
   double demote_below = 0.0;
+  /// The lowest level a demotion reaches (ours; 0 = height_start): below height_start the
+  /// curriculum starts lower by itself when a stunt's first level is already out of reach.
+  double height_min = 0.0;
   int window = 200;           ///< triggered stunts per window [-]
   /// 0: promote on the training window's success, measured under the exploration noise.
   /// N > 0 (ours): every eval_every iterations run N episodes of umv eval's protocol (the mean

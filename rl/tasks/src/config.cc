@@ -75,6 +75,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2 / sigma^2)"});
   f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
   f.push_back({r + "track_stand_speed_sigma", &w.track_stand_speed_sigma, 0.0, 100.0, "m/s", "that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)"});
+  f.push_back({r + "backward_speed_sigma", &w.backward_speed_sigma, 0.0, 100.0, "m/s", "that sigma while the speed command is backward (below 0); 0 = speed_tracking_sigma (ours)"});
   f.push_back({r + "speed_error", &w.speed_error, -1e6, 0.0, "1/m", "times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)"});
   f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
   f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});
@@ -134,6 +135,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "height_step", &cu.height_step, 0.001, 1.0, "-", "height scale added at each promotion"});
   f.push_back({h + "promote_at", &cu.promote_at, 0.0, 1.0, "-", "success rate over a window that promotes"});
   f.push_back({h + "demote_below", &cu.demote_below, 0.0, 1.0, "-", "success rate over a window below which the level steps back (ours; 0 = never)"});
+  f.push_back({h + "height_min", &cu.height_min, 0.0, 1.0, "-", "lowest level a demotion reaches, below height_start if set (ours; 0 = height_start)"});
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});
   f.push_back({h + "eval_episodes", &cu.eval_episodes, 0, 100000, "-", "0: promote on training success; N: on N evaluation episodes (the mean action, ours)"});
   f.push_back({h + "eval_every", &cu.eval_every, 1, 1000000, "-", "iterations between those evaluations"});

@@ -415,7 +415,8 @@ void OnPolicyRunner::Promote() {
 
 void OnPolicyRunner::Demote() {
   const CurriculumConfig& c = config_.task.curriculum;
-  const double lower = std::max(c.height_start, level_ - c.height_step);
+  const double floor = c.height_min > 0.0 ? std::min(c.height_min, c.height_start) : c.height_start;
+  const double lower = std::max(floor, level_ - c.height_step);
   if (lower < level_) SetLevel(lower);
 }
 
