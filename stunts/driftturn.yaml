@@ -1,6 +1,6 @@
 # DriftTurn: a 90-degree left turn on a radius of 0.6 m (tighter than the UMV's turning
 # circle, about 1.0 m: the rear wheel has to slide, on a floor slippery enough for it, see
-# configs/driftturn.yaml), then a 0.4 m run-out heading left (+y). Two yaw keys ask for the full 90 degrees of heading change: one where the quarter
+# policies/driftturn/stage1/config.yaml), then a 0.4 m run-out heading left (+y). Two yaw keys ask for the full 90 degrees of heading change: one where the quarter
 # circle ends and a tighter one at the end. (With only the end key at 30 degrees, a policy
 # learned in 4M steps cut the corner on a wide arc and ended 63 degrees round, its rear tyre
 # sliding 6 mm: no drift.)

@@ -1,5 +1,5 @@
 # threepointturn_k_apart.yaml to train on, with the 135-degree key held to 20 degrees
-# instead of 30. The ninth attempt (policies/unfinished/threepointturn_polish, 81.2%)
+# instead of 30. An earlier policy (81.2% of the full stunt, in git history)
 # fails most often there: recorded at evaluation seed 3000 (40 episodes), 13 of its 24
 # failures are this key, met on entering waypoint 18's margin at about (1.2, 1.7) m heading
 # 92-105 degrees, where the line heads about 123: it turns late, just short of the 105

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <sstream>
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
@@ -133,34 +135,41 @@ TEST(TrainConfigTest, EveryShippedTrainingConfigLoads) {
   EXPECT_GE(n, 10);
 }
 
-// The stage configurations in configs/ give exactly what the shipped runs were trained with
-// (their config.yaml), apart from the run length and threads given on the command line.
-TEST(TrainConfigTest, StageConfigsReproduceTheShippedRuns) {
-  const std::pair<std::string, std::string> runs[] = {
-      {"configs/driftturn.yaml", "policies/driftturn/stage1"},
-      {"configs/driftturn_finetune.yaml", "policies/driftturn/stage2"},
-      {"configs/driftturn_stage3.yaml", "policies/driftturn/stage3"},
-      {"configs/driftturn_heading.yaml", "policies/driftturn/stage4"},
-      {"configs/driftturn_polish.yaml", "policies/driftturn"},
-      {"configs/backflip_stage4.yaml", "policies/unfinished/backflip"},
-      {"configs/backflip_stage5.yaml", "policies/unfinished/backflip/stage5"},
-      {"configs/backflip_stage7.yaml", "policies/unfinished/backflip/stage7"},
-      {"configs/backflip_stage9.yaml", "policies/unfinished/backflip/lower_body_200"},
-      {"configs/threepointturn_k3.yaml", "policies/unfinished/threepointturn_k"},
-      {"configs/threepointturn_k9.yaml", "policies/unfinished/threepointturn_k_apart"},
-      {"configs/threepointturn_polish.yaml", "policies/unfinished/threepointturn_polish"},
-      {"configs/threepointturn_scratch.yaml", "policies/unfinished/threepointturn_scratch"},
-      {"configs/threepointturn_scratch.yaml", "policies/threepointturn/stage1"},
-      {"configs/threepointturn_polish.yaml", "policies/threepointturn"},
-  };
-  for (const auto& [file, run] : runs) {
-    TrainConfig config = LoadTrainConfig(file);
-    const TrainConfig shipped = LoadTrainConfig(run + "/config.yaml");
+// The command in every policies/**/training.json gives exactly the configuration its run was
+// trained with (the folder's config.yaml), the way `umv train` builds it: its --config (or
+// configs/train.yaml), then --seed, --envs, --baseline and --interval. The run length, the
+// threads and the time budget are not compared (runs were stopped by hand, on other machines).
+// In a command of several steps the last `umv train --stunt` is the folder's run.
+TEST(TrainConfigTest, EveryPolicyCommandGivesItsRunsConfiguration) {
+  int n = 0;
+  for (const auto& entry : fs::recursive_directory_iterator("policies")) {
+    if (entry.path().filename() != "training.json") continue;
+    const fs::path folder = entry.path().parent_path();
+    std::ifstream in(entry.path());
+    const std::string command = nlohmann::json::parse(in).at("command").get<std::string>();
+    const std::size_t start = command.rfind("umv train --stunt ");
+    ASSERT_NE(start, std::string::npos) << entry.path();
+    std::istringstream words(command.substr(start, command.find_first_of(";#(", start) - start));
+    std::map<std::string, std::string> flags;
+    for (std::string w, value; words >> w;)
+      if (w.starts_with("--") && words >> value) flags[w] = value;
+    ASSERT_TRUE(flags.contains("--out")) << entry.path() << ": " << command;
+    const auto flag = [&](const std::string& key, const std::string& otherwise) {
+      return flags.contains(key) ? flags.at(key) : otherwise;
+    };
+    TrainConfig config = LoadTrainConfig(flag("--config", "configs/train.yaml"));
+    if (flags.contains("--seed")) config.runner.seed = std::stoi(flags.at("--seed"));
+    if (flags.contains("--envs")) config.runner.num_envs = std::stoi(flags.at("--envs"));
+    if (flags.contains("--baseline")) config.task.method = flags.at("--baseline");
+    if (flags.contains("--interval")) config.task.wasabi.interval_s = std::stod(flags.at("--interval"));
+    const TrainConfig shipped = LoadTrainConfig((folder / "config.yaml").string());
     config.runner.iterations = shipped.runner.iterations;
     config.runner.threads = shipped.runner.threads;
     config.runner.time_budget_s = shipped.runner.time_budget_s;
-    EXPECT_EQ(FormatTrainConfig(config), FormatTrainConfig(shipped)) << file << " vs " << run;
+    EXPECT_EQ(FormatTrainConfig(config), FormatTrainConfig(shipped)) << entry.path() << ": " << command;
+    ++n;
   }
+  EXPECT_GE(n, 20);  // every shipped policy, its stages and the baselines
 }
 
 TEST(TrainTest, SameSeedSameWeightsOtherSeedDiffers) {
