@@ -512,6 +512,37 @@ TEST(LineRideEnvTest, StandingShareAsksForTrackStandsWithNoTurning) {
   EXPECT_NEAR(static_cast<double>(standing) / n, 0.3, 0.04);
 }
 
+// commands.backward_share (ours): that share of the speed commands that are not track-stands
+// back up, uniform in [speed.min, 0); the rest are uniform in [0, speed.max]
+TEST(LineRideEnvTest, BackwardShareSplitsTheSpeedCommandsAtZero) {
+  TaskConfig c;
+  c.commands.standing_share = 0.2;
+  c.commands.backward_share = 0.6;
+  c.commands.speed = {-1.0, 2.0};
+  c.commands.speed_interval = {0.02, 0.02};  // a new speed command every step
+  LineRideOptions o;
+  o.randomize = false;
+  o.auto_trigger = false;
+  auto env = MakeEnv(o, c);
+  env->Reset(11);
+  int standing = 0, backward = 0, n = 0;
+  double backward_sum = 0.0, forward_sum = 0.0;
+  for (; n < 4000; ++n) {
+    if (env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f}).done()) env->Reset(11 + n);
+    const double v = env->command().speed;
+    ASSERT_GE(v, -1.0);
+    ASSERT_LE(v, 2.0);
+    if (v == 0.0) ++standing;
+    else if (v < 0.0) ++backward, backward_sum += v;
+    else forward_sum += v;
+  }
+  const int moving = n - standing;
+  EXPECT_NEAR(static_cast<double>(standing) / n, 0.2, 0.03);
+  EXPECT_NEAR(static_cast<double>(backward) / moving, 0.6, 0.03);  // not 1/3, the range's
+  EXPECT_NEAR(backward_sum / backward, -0.5, 0.05);                // uniform on [-1, 0)
+  EXPECT_NEAR(forward_sum / (moving - backward), 1.0, 0.1);        // uniform on [0, 2]
+}
+
 // The task is left-right symmetric in driving mode: two UMVs given mirrored yaw-rate commands
 // and mirrored actions (a lean-steering controller on the first one's observation) see
 // mirrored observations (LineRidesMirror) and earn the same reward, term by term, over 4 s.

@@ -65,6 +65,8 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
            "posture command resampling interval");
   f.push_back({k + "standing_share", &c.commands.standing_share, 0.0, 1.0, "-",
                "share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)"});
+  f.push_back({k + "backward_share", &c.commands.backward_share, 0.0, 1.0, "-",
+               "share of the other speed commands that back up, from speed.min to 0 (ours; 0 = the whole range at once)"});
 
   const std::string r = prefix + "rewards.";
   auto& w = c.rewards;

@@ -114,7 +114,14 @@ void LineRideEnv::SampleCommands(bool all) {
     // one draw decides a track-stand, with no draw at all when there are none (the paper's
     // stream of commands stays as it was)
     standing_ = c.standing_share > 0.0 && rng_.Uniform(0.0, 1.0) < c.standing_share;
-    command_.speed = standing_ ? 0.0 : Sample(rng_, c.speed);
+    if (standing_) {
+      command_.speed = 0.0;
+    } else if (c.backward_share > 0.0 && c.speed.min < 0.0 && c.speed.max > 0.0) {
+      const bool backward = rng_.Uniform(0.0, 1.0) < c.backward_share;
+      command_.speed = backward ? rng_.Uniform(c.speed.min, 0.0) : rng_.Uniform(0.0, c.speed.max);
+    } else {
+      command_.speed = Sample(rng_, c.speed);
+    }
     next_speed_ = time_ + Sample(rng_, c.speed_interval);
   }
   if (all || time_ >= next_yaw_rate_) {

@@ -61,6 +61,9 @@ struct CommandConfig {
   /// Share of speed resamplings that command a track-stand: speed 0 and, while it lasts, yaw
   /// rate 0 (a bicycle cannot turn on the spot); ours, 0 = the paper's uniform speeds [-].
   double standing_share = 0.0;
+  /// Share of the other speed resamplings drawn from [speed.min, 0) (backing up), the rest
+  /// from [0, speed.max]; ours, 0 = the whole range at once, as the paper [-].
+  double backward_share = 0.0;
 };
 
 /// Reward weights. Per-step terms are multiplied by the policy step (as IsaacLab does);
