@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "rl/config.h"
+#include "rl/robots/registry.h"
 #include "rl/robots/umv_robot.h"
 #include "rl/runner.h"
 #include "rl/tasks/lineride.h"
@@ -293,6 +294,23 @@ std::unique_ptr<LineRideEnv> MakeEnv(const LineRideOptions& options,
                                      const TaskConfig& config = {}) {
   return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(umv::UmvParams{}), ShortStunt(),
                                        config, options);
+}
+
+// the registry makes the UMV by default, and names the known robots for an unknown one
+TEST(RobotRegistryTest, MakesTheUmvAndNamesTheKnownRobots) {
+  ASSERT_FALSE(Robots().empty());
+  EXPECT_EQ(Robots().front().name, "umv");
+  const std::unique_ptr<Robot> robot = MakeRobot(umv::UmvParams{});
+  ASSERT_NE(dynamic_cast<UmvRobot*>(robot.get()), nullptr);
+  EXPECT_EQ(robot->num_actions(), 4);
+  EXPECT_NEAR(robot->policy_dt(), 0.02, 1e-12);
+  try {
+    (void)MakeRobot(umv::UmvParams{}, "tricycle");
+    ADD_FAILURE() << "an unknown robot was made";
+  } catch (const common::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "robot \"tricycle\": unknown; the robots are umv (rl/tasks/src/registry.cc)");
+  }
 }
 
 TEST(UmvRobotTest, DriveWheelRollsWithoutSideSlipGoingStraight) {

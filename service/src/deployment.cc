@@ -9,7 +9,7 @@
 
 #include "common/fields.h"
 #include "rl/random.h"
-#include "rl/robots/umv_robot.h"
+#include "rl/robots/registry.h"
 #include "rl/runner.h"
 #include "umv_model/params.h"
 
@@ -105,7 +105,7 @@ Deployment::Deployment(std::vector<StuntPolicy> policies, const DeploymentConfig
   options.randomize = config_.randomize;
   options.record_events = true;
   env_ = std::make_unique<rl::LineRideEnv>(
-      std::make_unique<rl::UmvRobot>(umv::LoadParamsOrDefaults(config_.params_path)),
+      rl::MakeRobot(umv::LoadParamsOrDefaults(config_.params_path)),
       policies_.front().stunt, task, options);
   dt_ = env_->robot().policy_dt();
   // start standing still with the boing at its middle posture

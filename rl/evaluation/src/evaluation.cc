@@ -10,7 +10,7 @@
 #include "rl/binary_io.h"
 #include "rl/distributed.h"
 #include "rl/random.h"
-#include "rl/robots/umv_robot.h"
+#include "rl/robots/registry.h"
 #include "rl/tasks/lineride.h"
 #include "rl/thread_pool.h"
 
@@ -36,7 +36,7 @@ EpisodeOutcome RunEpisode(const Policy& policy, const std::shared_ptr<const Stun
   options.time_limit = false;
   options.randomize = config.randomize;
   options.record_events = true;
-  LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
+  LineRideEnv env(MakeRobot(params), stunt, task, options);
   env.SetDifficulty(config.level);
   env.Reset(seed);
   Rng rng(DeriveSeed(seed, 0xE7A1));
@@ -119,7 +119,7 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
   options.auto_commands = false;
   options.time_limit = false;
   options.randomize = config.randomize;
-  LineRideEnv env(std::make_unique<UmvRobot>(params), stunt, task, options);
+  LineRideEnv env(MakeRobot(params), stunt, task, options);
   env.Reset(seed);
   EnvActor actor;
   DrivingOutcome out;
@@ -383,10 +383,10 @@ EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConf
         r.trajectories.back().episode = static_cast<int>(k);
       }
   if (config.record) {
-    const UmvRobot robot(params);
-    r.recording.policy_dt = robot.policy_dt();
-    r.recording.bodies = robot.BodyShapes();
-    r.recording.joints = robot.JointNames();
+    const std::unique_ptr<Robot> robot = MakeRobot(params);
+    r.recording.policy_dt = robot->policy_dt();
+    r.recording.bodies = robot->BodyShapes();
+    r.recording.joints = robot->JointNames();
     for (std::size_t k = 0; k < outcomes.size(); ++k) {
       r.recording.episodes.push_back(std::move(outcomes[k].recorded));
       r.recording.episodes.back().index = static_cast<int>(k);

@@ -11,7 +11,7 @@
 #include "common/memory.h"
 #include "rl/binary_io.h"
 #include "rl/evaluation.h"
-#include "rl/robots/umv_robot.h"
+#include "rl/robots/registry.h"
 #include "rl/tasks/lineride.h"
 
 namespace rl {
@@ -50,7 +50,7 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
   envs_ = std::make_unique<VecEnv>(
       r.num_envs,
       [&](int) -> std::unique_ptr<Env> {
-        return std::make_unique<LineRideEnv>(std::make_unique<UmvRobot>(params), stunt, task,
+        return std::make_unique<LineRideEnv>(MakeRobot(params), stunt, task,
                                              options);
       },
       r.threads, DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xE5), first_env);
