@@ -407,20 +407,17 @@ Quat LineRideEnv::StuntOrientationOf(const BaseState& b) const {
 Vec3 LineRideEnv::StuntPosition() const { return StuntPositionOf(robot_->base()); }
 Quat LineRideEnv::StuntOrientation() const { return StuntOrientationOf(robot_->base()); }
 
-EnvStep LineRideEnv::Step(std::span<const float> action) {
-  const auto& w = config_.rewards;
-  const auto& dr = config_.randomization;
-  EnvStep out;
-  terms_.fill(0.0);
-  tracking_ = DrivingTracking{};
-  style_valid_ = false;
-
-  // policy action -> robot targets
+// The policy action, checked and clipped, as the robot's targets: the paper's mapping from
+// the nominal pose, or in driving mode with command_feedforward from the command; then the
+// assist curriculum's nose-up torque (about the base's -y axis) while a sequence is tracked
+// (and, with assist_in_flight_only, no wheel was on the ground after the last step).
+std::array<float, 4> LineRideEnv::ApplyAction(std::span<const float> action,
+                                              std::array<double, 4>& targets) {
   if (action.size() != 4)
     throw std::invalid_argument("LineRideEnv::Step: expected 4 action entries, got " +
                                 std::to_string(action.size()));
   std::array<float, 4> a{};
-  std::array<double, 4> targets = default_targets_;
+  targets = default_targets_;
   if (config_.actions.command_feedforward && mode_ == Mode::kDriving)
     robot_->CommandTargets(command_.speed, command_.posture, targets);
   const float clip = static_cast<float>(config_.actions.clip);
@@ -430,13 +427,116 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     a[i] = std::clamp(action[i], -clip, clip);
     targets[i] += config_.actions.scale[i] * static_cast<double>(a[i]);
   }
-  // the assist curriculum: nose up (about the base's -y axis) while a sequence is tracked
-  // (and, with assist_in_flight_only, no wheel was on the ground after the last step)
   if (assist_torque_ > 0.0 && mode_ == Mode::kStunt && !baseline_ && tracker_.in_sequence() &&
       (!config_.curriculum.assist_in_flight_only || robot_->Airborne()))
     robot_->SetBaseTorque(-assist_torque_ * (robot_->base().orientation * Vec3::UnitY()));
   else
     robot_->SetBaseTorque(Vec3::Zero());
+  return a;
+}
+
+// regularization, both modes (per second)
+void LineRideEnv::RegularizationTerms(const BaseState& b, const std::array<float, 4>& a,
+                                      const std::array<double, 4>& targets) {
+  const auto& w = config_.rewards;
+  double smooth = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i] - last_action_[i]);
+    smooth += d * d;
+  }
+  const double over_force = std::max(robot_->MaxContactForce() - w.contact_force_threshold, 0.0);
+  const double speed_threshold = mode_ == Mode::kStunt
+                                     ? std::min(w.speed_limit_threshold, w.stunt_speed_limit_threshold)
+                                     : w.speed_limit_threshold;
+  const double over_speed = std::max(b.linear_velocity.head<2>().norm() - speed_threshold, 0.0);
+  const double steer = robot_->SteeringRate();
+  terms_[kActionSmoothnessTerm] = w.action_smoothness * smooth * dt_;
+  terms_[kForkVelocityTerm] = w.fork_velocity * steer * steer * dt_;
+  terms_[kContactForceTerm] = w.contact_force * over_force * over_force * dt_;
+  terms_[kJointLimitsTerm] = w.joint_limits * robot_->JointLimitViolations() * dt_;
+  terms_[kSpeedLimitTerm] = w.speed_limit * over_speed * over_speed * dt_;
+  const double fork_excess = robot_->SteeringTargetExcess(targets);
+  terms_[kForkTargetLimitTerm] = w.fork_target_limit * fork_excess * fork_excess * dt_;
+}
+
+// driving mode: command tracking (per second), falls, and the trigger
+void LineRideEnv::DrivingStep(const BaseState& b, EnvStep& out) {
+  const auto& w = config_.rewards;
+  const double speed = ForwardSpeed(b);
+  const double yaw_rate = b.angular_velocity.z();
+  std::array<double, 2> posture{};
+  robot_->ReadPosture(posture);
+  const double dv = speed - command_.speed;
+  const double dw = yaw_rate - command_.yaw_rate;
+  const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
+  tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
+  // a track-stand's and backing up's own kernel widths where set (0 = the command's usual one)
+  const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
+  const auto sigma = [track_stand](double stand, double usual) {
+    return track_stand && stand > 0.0 ? stand : usual;
+  };
+  const double speed_sigma = command_.speed < 0.0 && w.backward_speed_sigma > 0.0
+                                 ? w.backward_speed_sigma
+                                 : sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
+  const double sv = dv / speed_sigma;
+  terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
+  terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
+  const double sw = dw / sigma(w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
+  terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
+  terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
+  const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
+  terms_[kPostureTrackingTerm] = w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1) / sp2) * dt_;
+  terms_[kPostureErrorTerm] = w.posture_error * std::sqrt(dp0 * dp0 + dp1 * dp1) * dt_;
+  ++stats_.driving_steps;
+  stats_.speed_error_sum += std::abs(dv);
+  stats_.yaw_rate_error_sum += std::abs(dw);
+  if (robot_->BodyOnGround() || std::abs(RollOf(b.orientation)) > config_.episode.fall_roll) {
+    ++stats_.falls;
+    if (settling_) ResolveSettling(true);
+    out.terminated = true;
+  } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
+    ResolveSettling(false);
+  } else {
+    if (options_.auto_trigger && time_ >= next_switch_) RequestStunt();
+    const double wait = config_.episode.trigger_max_wait_s;
+    if (stunt_requested_ && (TriggerAllowed(speed, yaw_rate) ||
+                             (wait > 0.0 && time_ - request_time_ >= wait - 0.5 * dt_)))
+      StartStunt();
+  }
+}
+
+// stunt mode: the guideline, key orientations and their terminations
+void LineRideEnv::StuntModeStep(const BaseState& b, EnvStep& out) {
+  const auto& w = config_.rewards;
+  const StuntStep s = TrackStunt(b);
+  terms_[kLineTerm] = w.line * s.line;
+  terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
+  terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
+  RecordProgress(s);
+  if (s.failure != StuntFailure::kNone) {
+    EndStunt(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
+    out.terminated = true;
+  } else if (s.finished) {
+    FinishStunt();
+  } else if (robot_->BodyOnGround()) {
+    ++stats_.falls;
+    EndStunt(false, StuntFailure::kFall, tracker_.goal(), -1, 0.0);
+    out.terminated = true;
+  } else if (time_ - trigger_time_ > config_.episode.stunt_timeout_s) {
+    EndStunt(false, StuntFailure::kTimeout, tracker_.goal(), -1, 0.0);
+    out.terminated = true;
+  }
+}
+
+EnvStep LineRideEnv::Step(std::span<const float> action) {
+  const auto& dr = config_.randomization;
+  EnvStep out;
+  terms_.fill(0.0);
+  tracking_ = DrivingTracking{};
+  style_valid_ = false;
+
+  std::array<double, 4> targets{};
+  const std::array<float, 4> a = ApplyAction(action, targets);
   const bool healthy = robot_->Step(targets);
   time_ += dt_;
   ++steps_;
@@ -447,111 +547,25 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
     if (mode_ == Mode::kStunt) EndStunt(false, StuntFailure::kBlowUp, -1, -1, 0.0);
     out.terminated = true;
   } else {
-    // pushes
     if (options_.randomize && dr.kicks && time_ >= next_kick_) {
       robot_->Kick(Vec3(rng_.Uniform(-dr.kick_speed, dr.kick_speed),
                         rng_.Uniform(-dr.kick_speed, dr.kick_speed), 0.0));
       next_kick_ = time_ + Sample(rng_, dr.kick_interval);
     }
     b = robot_->base();
-    const double speed = ForwardSpeed(b);
-    const double yaw_rate = b.angular_velocity.z();
-
-    // regularization, both modes (per second)
-    double smooth = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const double d = static_cast<double>(a[i] - last_action_[i]);
-      smooth += d * d;
-    }
-    const double over_force = std::max(robot_->MaxContactForce() - w.contact_force_threshold, 0.0);
-    const double speed_threshold = mode_ == Mode::kStunt
-                                       ? std::min(w.speed_limit_threshold, w.stunt_speed_limit_threshold)
-                                       : w.speed_limit_threshold;
-    const double over_speed = std::max(b.linear_velocity.head<2>().norm() - speed_threshold, 0.0);
-    const double steer = robot_->SteeringRate();
-    terms_[kActionSmoothnessTerm] = w.action_smoothness * smooth * dt_;
-    terms_[kForkVelocityTerm] = w.fork_velocity * steer * steer * dt_;
-    terms_[kContactForceTerm] = w.contact_force * over_force * over_force * dt_;
-    terms_[kJointLimitsTerm] = w.joint_limits * robot_->JointLimitViolations() * dt_;
-    terms_[kSpeedLimitTerm] = w.speed_limit * over_speed * over_speed * dt_;
-    const double fork_excess = robot_->SteeringTargetExcess(targets);
-    terms_[kForkTargetLimitTerm] = w.fork_target_limit * fork_excess * fork_excess * dt_;
-
+    RegularizationTerms(b, a, targets);
     if (options_.auto_commands) SampleCommands(false);
-    if (mode_ == Mode::kDriving) {
-      // driving mode: command tracking, falls, and the trigger
-      std::array<double, 2> posture{};
-      robot_->ReadPosture(posture);
-      const double dv = speed - command_.speed;
-      const double dw = yaw_rate - command_.yaw_rate;
-      const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
-      tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
-      // a track-stand's own kernel width where one is set (0 = the command's usual one)
-      const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
-      const auto sigma = [track_stand](double stand, double usual) {
-        return track_stand && stand > 0.0 ? stand : usual;
-      };
-      const double speed_sigma = command_.speed < 0.0 && w.backward_speed_sigma > 0.0
-                                     ? w.backward_speed_sigma
-                                     : sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
-      const double sv = dv / speed_sigma;
-      terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
-      terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-      const double sw = dw / sigma(w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
-      terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
-      terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
-      const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
-      terms_[kPostureTrackingTerm] =
-          w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1) / sp2) * dt_;
-      terms_[kPostureErrorTerm] = w.posture_error * std::sqrt(dp0 * dp0 + dp1 * dp1) * dt_;
-      ++stats_.driving_steps;
-      stats_.speed_error_sum += std::abs(dv);
-      stats_.yaw_rate_error_sum += std::abs(dw);
-      if (robot_->BodyOnGround() || std::abs(RollOf(b.orientation)) > config_.episode.fall_roll) {
-        ++stats_.falls;
-        if (settling_) ResolveSettling(true);
-        out.terminated = true;
-      } else if (settling_ && time_ >= settle_until_ - 0.5 * dt_) {  // (sums of dt drift)
-        ResolveSettling(false);
-      } else {
-        if (options_.auto_trigger && time_ >= next_switch_) RequestStunt();
-        const double wait = config_.episode.trigger_max_wait_s;
-        if (stunt_requested_ && (TriggerAllowed(speed, yaw_rate) ||
-                                 (wait > 0.0 && time_ - request_time_ >= wait - 0.5 * dt_)))
-          StartStunt();
-      }
-    } else if (baseline_) {
-      StepBaselineStunt(b, out);
-    } else {
-      // stunt mode: the guideline, key orientations and their terminations
-      const StuntStep s = TrackStunt(b);
-      terms_[kLineTerm] = w.line * s.line;
-      terms_[kKeyOrientationTerm] = w.key_orientation * s.key_orientation;
-      terms_[kSequenceTerm] = w.sequence_orientation * s.sequence;
-      RecordProgress(s);
-      if (s.failure != StuntFailure::kNone) {
-        EndStunt(false, s.failure, s.failed_waypoint, s.failed_key, s.failed_theta);
-        out.terminated = true;
-      } else if (s.finished) {
-        FinishStunt();
-      } else if (robot_->BodyOnGround()) {
-        ++stats_.falls;
-        EndStunt(false, StuntFailure::kFall, tracker_.goal(), -1, 0.0);
-        out.terminated = true;
-      } else if (time_ - trigger_time_ > config_.episode.stunt_timeout_s) {
-        EndStunt(false, StuntFailure::kTimeout, tracker_.goal(), -1, 0.0);
-        out.terminated = true;
-      }
-    }
+    if (mode_ == Mode::kDriving) DrivingStep(b, out);
+    else if (baseline_) StepBaselineStunt(b, out);
+    else StuntModeStep(b, out);
   }
 
-  // the episode's end
+  // the episode's end, and the reward: the sum of the terms
   if (!out.terminated && options_.time_limit && steps_ >= max_steps_) {
     out.time_out = true;
     if (mode_ == Mode::kStunt) EndStunt(false, StuntFailure::kEpisodeEnd, tracker_.goal(), -1, 0.0);
   }
-  if (out.terminated) terms_[kTerminationTerm] = w.termination;
-
+  if (out.terminated) terms_[kTerminationTerm] = config_.rewards.termination;
   double reward = 0.0;
   for (int k = 0; k < kNumRewardTerms; ++k) {
     reward += terms_[static_cast<std::size_t>(k)];

@@ -242,6 +242,12 @@ class LineRideEnv final : public Env {
   /// One policy step of the active attempt's tracker: the rear wheel's slip, then the pose.
   StuntStep TrackStunt(const BaseState& b);
   void StepBaselineStunt(const BaseState& b, EnvStep& out);
+  // Step's phases: the action as targets, the terms of both modes, each mode's step
+  std::array<float, 4> ApplyAction(std::span<const float> action, std::array<double, 4>& targets);
+  void RegularizationTerms(const BaseState& b, const std::array<float, 4>& a,
+                           const std::array<double, 4>& targets);
+  void DrivingStep(const BaseState& b, EnvStep& out);
+  void StuntModeStep(const BaseState& b, EnvStep& out);
   void ComputeObservation(const BaseState& b);
   Vec3 StuntPositionOf(const BaseState& b) const;
   Quat StuntOrientationOf(const BaseState& b) const;
