@@ -48,7 +48,7 @@ void RunReport(const ReportOptions& o) {
     const rl::TaskConfig task = rl::PolicyTask(policy, path);
     rl::ReportEntry e;
     e.policy = path;
-    e.method = task.method;
+    e.method = rl::kTaskMethodNames[static_cast<std::size_t>(task.method)];
     e.interval = rl::IsBaseline(task) ? task.wasabi.interval_s : 0.0;
     e.name = !o.names.empty()        ? o.names[i]
              : rl::IsBaseline(task) ? fmt::format("WASABI {:g} s", e.interval)

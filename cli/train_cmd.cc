@@ -103,7 +103,7 @@ void RunTrain(const TrainOptions& o) {
   if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
   if (o.driving_only) r.driving_only = true;
   if (!o.baseline.empty()) {
-    config.task.method = o.baseline;
+    config.task.method = rl::TaskMethod::kWasabi;  // the one --baseline allows
     if (o.interval > 0.0) config.task.wasabi.interval_s = o.interval;
   }
   const umv::UmvParams params = umv::LoadParamsOrDefaults(params_file);

@@ -301,7 +301,7 @@ PpoConfig TinyConfig() {
   c.epochs = 1;
   c.mini_batches = 1;
   c.clip = 0.2;
-  c.schedule = "fixed";
+  c.schedule = LrSchedule::kFixed;
   c.normalize_observations = false;
   c.normalize_advantages = false;
   return c;
@@ -751,7 +751,7 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
   PpoConfig c = TinyConfig();
   c.steps_per_env = 4;
   c.normalize_observations = true;
-  c.schedule = "fixed";
+  c.schedule = LrSchedule::kFixed;
   c.entropy_coef = 0.0;
   c.init_noise_std = 0.6;  // log std != 0, so a wrong std in the stored log-probs shows
   const int n_env = 5;

@@ -1134,7 +1134,7 @@ TEST(LineRideEnvTest, DeploymentTriggerAndTermSums) {
 
 TaskConfig BaselineTask(double interval_s) {
   TaskConfig c;
-  c.method = "wasabi";
+  c.method = TaskMethod::kWasabi;
   c.wasabi.interval_s = interval_s;
   c.episode.initial_speed = {0.0, 0.0};
   return c;
@@ -1261,7 +1261,7 @@ TEST(LineRideEnvTest, RandomizationStaysInsideAndCoversItsRanges) {
   EXPECT_GT(delays[1], 100);
   // in physics steps (task.randomization.action_delay_unit): the same draw, the other field
   TaskConfig physics;
-  physics.randomization.action_delay_unit = "physics";
+  physics.randomization.action_delay_unit = DelayUnit::kPhysics;
   auto penv = MakeEnv(o, physics);
   int physics_delays[2] = {0, 0};
   for (std::uint64_t seed = 0; seed < 300; ++seed) {
@@ -1434,7 +1434,7 @@ TEST(TaskConfigTest, OverrideSetsItsKeysKeepsTheRestAndRefusesInputChanges) {
   const TaskConfig t = OverrideTask(policy, floor);
   EXPECT_EQ(t.randomization.friction.min, 0.45);
   EXPECT_EQ(t.randomization.friction.max, 0.45);
-  EXPECT_EQ(t.randomization.action_delay_unit, "physics");
+  EXPECT_EQ(t.randomization.action_delay_unit, DelayUnit::kPhysics);
   EXPECT_EQ(t.rewards.line, 7.0);  // kept
   try {
     (void)OverrideTask(policy, heading);

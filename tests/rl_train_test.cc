@@ -160,7 +160,7 @@ TEST(TrainConfigTest, EveryPolicyCommandGivesItsRunsConfiguration) {
     TrainConfig config = LoadTrainConfig(flag("--config", "configs/train.yaml"));
     if (flags.contains("--seed")) config.runner.seed = std::stoi(flags.at("--seed"));
     if (flags.contains("--envs")) config.runner.num_envs = std::stoi(flags.at("--envs"));
-    if (flags.contains("--baseline")) config.task.method = flags.at("--baseline");
+    if (flags.contains("--baseline")) config.task.method = TaskMethod::kWasabi;  // its only value
     if (flags.contains("--interval")) config.task.wasabi.interval_s = std::stod(flags.at("--interval"));
     const TrainConfig shipped = LoadTrainConfig((folder / "config.yaml").string());
     config.runner.iterations = shipped.runner.iterations;
@@ -278,7 +278,7 @@ TEST(TrainTest, InterruptedAndResumedMatchesUninterruptedBitForBit) {
 TEST(TrainTest, TheBaselineResumesBitForBitCriticIncluded) {
   constexpr int kTotal = 4, kStopAt = 2;
   TrainConfig c = SmallConfig(6, kTotal);
-  c.task.method = "wasabi";
+  c.task.method = TaskMethod::kWasabi;
   c.task.wasabi.interval_s = 0.08;
   c.wasabi.critic_hidden = {16, 16};
   c.task.episode.initial_speed = {1.0, 1.5};

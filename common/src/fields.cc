@@ -4,6 +4,7 @@
 
 #include <array>
 #include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,15 @@ void Assign(const Field& f, const YAML::Node& node, const std::string& origin) {
         values.push_back(item.as<int>());
       }
       **l = values;
+    } else if (const auto* e = std::get_if<EnumRef>(&f.value)) {
+      const auto it = std::find(e->names.begin(), e->names.end(), text);
+      if (it == e->names.end()) {
+        std::string expected;
+        for (std::size_t k = 0; k < e->names.size(); ++k)
+          expected += (k == 0 ? "" : k + 1 == e->names.size() ? " or " : ", ") + e->names[k];
+        throw ConfigError(origin + ": " + f.key + ": expected " + expected + ", got \"" + text + "\"");
+      }
+      e->set(static_cast<int>(it - e->names.begin()));
     } else {
       *std::get<std::string*>(f.value) = text;
     }
@@ -237,7 +247,9 @@ std::string FormatFields(const Fields& fields, const std::string& header) {
       for (std::size_t k = 0; k < (*l)->size(); ++k)
         value += (k ? ", " : "") + std::to_string((**l)[k]);
       value += "]";
-    } else
+    } else if (const auto* e = std::get_if<EnumRef>(&f.value))
+      value = "\"" + e->names.at(static_cast<std::size_t>(e->get())) + "\"";
+    else
       value = "\"" + *std::get<std::string*>(f.value) + "\"";
     std::string line = std::string(2 * parts.size(), ' ') + leaf + ": " + value;
     if (line.size() < 40) line.resize(40, ' ');

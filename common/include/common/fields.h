@@ -5,9 +5,11 @@
 // task and training configs.
 #pragma once
 
-#include <stdexcept>
 #include <cstdint>
+#include <functional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -19,10 +21,23 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// An enum member, read and written by name: names[i] is the enumerator of value i.
+struct EnumRef {
+  std::function<int()> get;
+  std::function<void(int)> set;
+  std::vector<std::string> names;
+};
+/// `*e` as an EnumRef; `names` in the enumerators' order (0, 1, ...).
+template <typename E>
+EnumRef BindEnum(E* e, std::vector<std::string> names) {
+  return {[e] { return static_cast<int>(*e); }, [e](int v) { *e = static_cast<E>(v); },
+          std::move(names)};
+}
+
 /// One configuration value bound to a member.
 struct Field {
   std::string key;                                       ///< e.g. "actuators.fork.kp"
-  std::variant<double*, int*, bool*, std::string*, std::vector<int>*> value;
+  std::variant<double*, int*, bool*, std::string*, std::vector<int>*, EnumRef> value;
   double min = 0.0;  ///< inclusive range for numbers and list entries (not bool, string)
   double max = 0.0;
   std::string unit;  ///< "m", "kg", "-", ...

@@ -53,7 +53,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "value_coef", &c.value_coef, 0.0, 1e3, "-", "value loss weight"});
   f.push_back({p + "entropy_coef", &c.entropy_coef, 0.0, 1.0, "-", "entropy bonus weight"});
   f.push_back({p + "learning_rate", &c.learning_rate, 1e-7, 1.0, "-", "initial learning rate"});
-  f.push_back({p + "schedule", &c.schedule, 0, 0, "-", "adaptive (from the KL) or fixed"});
+  f.push_back({p + "schedule", common::BindEnum(&c.schedule, {"adaptive", "fixed"}), 0, 0, "-", "adaptive (from the KL) or fixed"});
   f.push_back({p + "desired_kl", &c.desired_kl, 1e-6, 1.0, "-", "target KL of the adaptive schedule"});
   f.push_back({p + "lr_factor", &c.lr_factor, 1.0, 10.0, "-", "adaptive schedule step"});
   f.push_back({p + "lr_min", &c.lr_min, 1e-8, 1.0, "-", "adaptive schedule lower bound"});
@@ -66,7 +66,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   return f;
 }
 
-LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin) {
+void ValidatePpoConfig(const PpoConfig& c, const std::string& origin) {
   if (c.init_noise_std > c.max_noise_std)
     throw common::ConfigError(origin + ": ppo.init_noise_std (" +
                               common::FormatNumber(c.init_noise_std) +
@@ -77,10 +77,6 @@ LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin) {
                               common::FormatNumber(c.min_noise_std) +
                               ") must not exceed ppo.max_noise_std (" +
                               common::FormatNumber(c.max_noise_std) + ")");
-  if (c.schedule == "adaptive") return LrSchedule::kAdaptive;
-  if (c.schedule == "fixed") return LrSchedule::kFixed;
-  throw common::ConfigError(origin + ": ppo.schedule: expected adaptive or fixed, got \"" +
-                            c.schedule + "\"");
 }
 
 double AdaptLearningRate(double lr, double kl, const PpoConfig& c) {
@@ -140,7 +136,7 @@ ActorCritic::ActorCritic(int num_obs, int num_privileged, int num_actions, const
 Ppo::Ppo(int num_envs, int num_obs, int num_privileged, int num_actions, const PpoConfig& config,
          std::uint64_t seed, int threads)
     : config_(config),
-      schedule_(ParseSchedule(config, "PPO configuration")),
+      schedule_((ValidatePpoConfig(config, "PPO configuration"), config.schedule)),
       num_envs_(num_envs),
       rng_(seed),
       pool_(threads),

@@ -23,7 +23,7 @@ void AddRandom(Fields& f, const std::string& key, RandomRange& r, double lo, dou
 
 Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   Fields f;
-  f.push_back({prefix + "method", &c.method, 0, 0, "-", "lineride, or wasabi for the time-indexed baseline"});
+  f.push_back({prefix + "method", common::BindEnum(&c.method, {kTaskMethodNames.begin(), kTaskMethodNames.end()}), 0, 0, "-", "lineride, or wasabi for the time-indexed baseline"});
   const std::string b = prefix + "wasabi.";
   f.push_back({b + "interval_s", &c.wasabi.interval_s, 0.005, 10.0, "s", "baseline: time between reference waypoints"});
   f.push_back({b + "tracking", &c.wasabi.tracking, 0.0, 1e6, "1/s", "baseline: exp(-|x - r(t)|^2 / sigma^2)"});
@@ -104,7 +104,7 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   AddRandom(f, d + "motor_strength", dr.motor_strength, 0.0, 10.0, "motor strength ratio");
   AddRandom(f, d + "gains", dr.gains, 0.01, 10.0, "actuator gain scale");
   f.push_back({d + "action_delay", &dr.action_delay, 0, 0, "-", "action delay U{0, 1} steps"});
-  f.push_back({d + "action_delay_unit", &dr.action_delay_unit, 0, 0, "-", "policy (0 or 20 ms) or physics (0 or 5 ms) steps"});
+  f.push_back({d + "action_delay_unit", common::BindEnum(&dr.action_delay_unit, {"policy", "physics"}), 0, 0, "-", "policy (0 or 20 ms) or physics (0 or 5 ms) steps"});
   f.push_back({d + "observation_noise", &dr.observation_noise, 0, 0, "-", "add observation noise"});
   f.push_back({d + "noise_free_share", &dr.noise_free_share, 0.0, 1.0, "-", "share of episodes without observation noise (ours; 0 = every episode has it)"});
   f.push_back({d + "noise_joint_pos", &dr.noise_joint_pos, 0.0, 10.0, "rad", "joint position noise N(0, s)"});
@@ -148,12 +148,6 @@ void ValidateTaskConfig(const TaskConfig& config, const std::string& origin) {
   TaskConfig c = config;
   const Fields fields = TaskFields(c);
   common::CheckFieldRanges(fields, origin);
-  if (c.randomization.action_delay_unit != "policy" && c.randomization.action_delay_unit != "physics")
-    throw common::ConfigError(origin + ": task.randomization.action_delay_unit: expected policy or physics, got \"" +
-                              c.randomization.action_delay_unit + "\"");
-  if (c.method != "lineride" && c.method != "wasabi")
-    throw common::ConfigError(origin + ": task.method: expected lineride or wasabi, got \"" +
-                              c.method + "\"");
   // every range's lower end must not exceed its upper end
   for (std::size_t i = 0; i + 1 < fields.size(); ++i) {
     const Field& lo = fields[i];

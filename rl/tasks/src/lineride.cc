@@ -124,7 +124,7 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   randomization_.motor_strength = SampleScale(rng_, dr.motor_strength, rand);
   randomization_.gain_scale = SampleScale(rng_, dr.gains, rand);
   const int delay = rand && dr.action_delay ? rng_.UniformInt(0, 1) : 0;
-  const bool physics_delay = dr.action_delay_unit == "physics";
+  const bool physics_delay = dr.action_delay_unit == DelayUnit::kPhysics;
   randomization_.action_delay_steps = physics_delay ? 0 : delay;
   randomization_.action_delay_physics_steps = physics_delay ? delay : 0;
   // (drawn only when some episodes go without noise: the other runs keep their streams)

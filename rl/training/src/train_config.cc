@@ -43,7 +43,7 @@ TrainConfig ParseTrainConfigOver(TrainConfig c, const std::string& yaml_text,
                                  const std::string& origin) {
   common::ParseFields(yaml_text, TrainFields(c), origin, "configs/train.yaml");
   ValidateTaskConfig(c.task, origin);
-  ParseSchedule(c.ppo, origin);
+  ValidatePpoConfig(c.ppo, origin);
   return c;
 }
 

@@ -20,8 +20,8 @@ namespace rl {
 
 /// How the learning rate changes between mini-batches.
 enum class LrSchedule {
-  kFixed,     ///< always learning_rate
   kAdaptive,  ///< from the KL: / factor above 2 desired_kl, * factor below desired_kl / 2
+  kFixed,     ///< always learning_rate
 };
 
 struct PpoConfig {
@@ -48,7 +48,7 @@ struct PpoConfig {
   double value_coef = 1.0;
   double entropy_coef = 0.005;
   double learning_rate = 1e-3;
-  std::string schedule = "adaptive"; ///< "adaptive" or "fixed" (see LrSchedule)
+  LrSchedule schedule = LrSchedule::kAdaptive;  ///< YAML: adaptive or fixed
   double desired_kl = 0.01;
   double lr_factor = 1.5;            ///< the adaptive rule's step
   double lr_min = 1e-5;
@@ -64,8 +64,8 @@ struct PpoConfig {
 
 /// Every field under `prefix` (the config files keep these under "ppo.").
 common::Fields PpoFields(PpoConfig& c, const std::string& prefix = "ppo.");
-/// The schedule named by c.schedule; throws common::ConfigError naming `origin`.
-LrSchedule ParseSchedule(const PpoConfig& c, const std::string& origin);
+/// The checks across fields (the std bounds); throws common::ConfigError naming `origin`.
+void ValidatePpoConfig(const PpoConfig& c, const std::string& origin);
 
 /// Thrown when an action, std, loss or gradient is NaN or infinite.
 class NonFiniteError : public std::runtime_error {

@@ -109,6 +109,12 @@ struct RewardConfig {
                                       ///< the fork's stops, per second (not in the paper)
 };
 
+/// What an action delay counts (YAML: policy, physics).
+enum class DelayUnit {
+  kPolicy,   ///< policy steps: 0 or 20 ms
+  kPhysics,  ///< physics steps: 0 or 5 ms (IsaacLab's DelayedPDActuator)
+};
+
 /// Domain randomization (paper table), each row switchable.
 struct RandomizationConfig {
   RandomRange mass{true, 0.9, 1.1};             ///< added mass, ratio
@@ -116,9 +122,9 @@ struct RandomizationConfig {
   RandomRange motor_strength{true, 0.85, 1.05}; ///< ratio
   RandomRange gains{true, 0.85, 1.15};          ///< actuator gain scale
   bool action_delay = true;                     ///< delay U{0, 1} steps of action_delay_unit
-  /// "policy" (0 or 20 ms, the default) or "physics" (0 or 5 ms: IsaacLab's
-  /// DelayedPDActuator counts physics steps; the paper's table says "steps")
-  std::string action_delay_unit = "policy";
+  /// policy steps (the default) or physics steps (IsaacLab's DelayedPDActuator counts
+  /// those; the paper's table says "steps")
+  DelayUnit action_delay_unit = DelayUnit::kPolicy;
   bool observation_noise = true;
   /// Share of episodes without observation noise (ours; 0: every episode has it). A policy
   /// that only ever saw noise can come to need it: one circled at 0.4 m/s when told to
@@ -195,9 +201,16 @@ struct BaselineTaskConfig {
   double hold_s = 0.5;           ///< the reference waits at its last point this long [s]
 };
 
+/// The method a policy is trained with (YAML: lineride, wasabi).
+enum class TaskMethod {
+  kLineRide,  ///< the paper's line-guided task
+  kWasabi,    ///< the time-indexed WASABI-style baseline
+};
+/// Their names in configuration files and reports, in the enumerators' order.
+inline constexpr std::array<const char*, 2> kTaskMethodNames = {"lineride", "wasabi"};
+
 struct TaskConfig {
-  /// "lineride" (the paper's method) or "wasabi" (the time-indexed baseline).
-  std::string method = "lineride";
+  TaskMethod method = TaskMethod::kLineRide;
   BaselineTaskConfig wasabi;
   EpisodeConfig episode;
   CommandConfig commands;
@@ -219,8 +232,8 @@ std::string FormatTaskConfig(const TaskConfig& c);
 /// same policy under other conditions). Keys that change the policy's inputs
 /// (task.method, task.observations) are refused; throws ConfigError naming the file.
 TaskConfig OverrideTask(TaskConfig task, const std::string& path);
-/// True for the WASABI-style baseline (method "wasabi").
-inline bool IsBaseline(const TaskConfig& c) { return c.method == "wasabi"; }
+/// True for the WASABI-style baseline (method wasabi).
+inline bool IsBaseline(const TaskConfig& c) { return c.method == TaskMethod::kWasabi; }
 /// Checks ranges and relations (min <= max); throws ConfigError naming `origin`.
 void ValidateTaskConfig(const TaskConfig& c, const std::string& origin);
 
