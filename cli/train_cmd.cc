@@ -41,14 +41,14 @@ std::string Duration(double s) {
   return fmt::format("{}s", t);
 }
 
-void RunTrain(const TrainOptions& o) {
+// the options that cannot go together, refused with the fix
+void CheckTrainOptions(const TrainOptions& o) {
   const bool resuming = !o.resume.empty();
-  const bool writer = rl::Communicator::World().rank() == 0;
+  const std::string dir = resuming ? o.resume : o.out;
   if (resuming && (!o.stunt.empty() || !o.out.empty()))
     throw common::ConfigError("umv train: --resume DIR continues a run; do not give --stunt or --out");
   if (!resuming && (o.stunt.empty() || o.out.empty()))
     throw common::ConfigError("umv train: give --stunt FILE and --out DIR (or --resume DIR)");
-  const std::string dir = resuming ? o.resume : o.out;
   if (resuming && !o.init_from.empty())
     throw common::ConfigError("umv train: --init-from starts a new run; a resumed run (--resume " +
                               o.resume + ") already has its networks");
@@ -62,10 +62,16 @@ void RunTrain(const TrainOptions& o) {
                               ": --seed, --envs and --driving-only are the run's own (see " + dir +
                               "/config.yaml); only --iterations, --time-budget, --threads and "
                               "--checkpoint-every can change");
+}
 
-  // what the run is: a new one from the options, or the one saved in DIR
+// what the run is: a new one from the options, or the one saved in DIR; then the command
+// line's overrides of the common knobs
+struct RunSetup {
   rl::TrainConfig config;
-  std::string stunt = o.stunt, params_file = o.params;
+  std::string stunt, params_file;
+};
+RunSetup SetUpRun(const TrainOptions& o, const std::string& dir, bool resuming, bool writer) {
+  RunSetup s{{}, o.stunt, o.params};
   if (resuming) {
     const std::string run = common::ReadFile(dir + "/run.json", "the run description",
                                              "is " + dir + " a run directory of umv train?",
@@ -73,28 +79,27 @@ void RunTrain(const TrainOptions& o) {
     const auto j = nlohmann::json::parse(run, nullptr, false);
     if (j.is_discarded() || !j.contains("stunt"))
       throw common::ConfigError(dir + "/run.json: not a run description (expected {\"stunt\": ...})");
-    stunt = j["stunt"].get<std::string>();
-    params_file = j.value("params", std::string());
+    s.stunt = j["stunt"].get<std::string>();
+    s.params_file = j.value("params", std::string());
     if (!fs::exists(dir + "/checkpoint.bin"))
       throw common::ConfigError(dir + ": no checkpoint yet (the run stopped before its first); "
-                                "start it again with umv train --stunt " + stunt +
+                                "start it again with umv train --stunt " + s.stunt +
                                 " --config " + dir + "/config.yaml --out " + dir);
-    config = rl::LoadTrainConfig(dir + "/config.yaml");
+    s.config = rl::LoadTrainConfig(dir + "/config.yaml");
   } else {
     // data-parallel: rank 0 alone checks and writes the run's files
     if (writer) common::CheckWritableFolder(dir, "umv train --out");
     if (writer && fs::exists(dir + "/checkpoint.bin"))
       throw common::ConfigError(dir + ": already holds a run; continue it with --resume " + dir +
                                 " or choose another --out");
-    config = rl::LoadTrainConfig(o.config);
+    s.config = rl::LoadTrainConfig(o.config);
     // a run stopped before its first checkpoint left nothing to resume: it starts afresh
     if (writer && fs::exists(dir + "/log.jsonl")) {
       fmt::print("{}: a run stopped before its first checkpoint; starting afresh\n", dir);
       fs::remove(dir + "/log.jsonl");
     }
   }
-  // command-line overrides of the common knobs
-  auto& r = config.runner;
+  auto& r = s.config.runner;
   if (o.envs > 0) r.num_envs = o.envs;
   if (o.iterations > 0) r.iterations = o.iterations;
   if (o.seed >= 0) r.seed = o.seed;
@@ -103,9 +108,41 @@ void RunTrain(const TrainOptions& o) {
   if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
   if (o.driving_only) r.driving_only = true;
   if (!o.baseline.empty()) {
-    config.task.method = rl::TaskMethod::kWasabi;  // the one --baseline allows
-    if (o.interval > 0.0) config.task.wasabi.interval_s = o.interval;
+    s.config.task.method = rl::TaskMethod::kWasabi;  // the one --baseline allows
+    if (o.interval > 0.0) s.config.task.wasabi.interval_s = o.interval;
   }
+  return s;
+}
+
+// the live line of an iteration: progress, speed, ETA, return, tracking, the stunt's success,
+// the curriculum's level (the phase) and, for the baseline, its critic
+std::string ProgressLine(const rl::IterationLog& it, const rl::RunnerConfig& r, double remaining,
+                         bool critic, bool tty) {
+  return fmt::format("{}it {}/{} {}| {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | v err "
+                   "{:.2f} w err {:.2f} | stunt {:.0f}% ({}/{}){} | lr {:.1e}{}",
+                   tty ? "\r" : "", it.iteration, r.iterations,
+                   it.driving_phase ? "driving phase " : "", it.steps_per_s / 1e3,
+                   Duration(remaining), it.mean_return, it.mean_length, it.speed_error,
+                   it.yaw_rate_error, 100.0 * it.stunt_success_rate, it.stunts_succeeded,
+                   it.stunts_triggered,
+                   (it.curriculum_level < 1.0 ? fmt::format(" | level {:.4g}", it.curriculum_level)
+                                               : std::string()) +
+                       (it.curriculum_eval ? fmt::format(" | eval {:.0f}%", 100.0 * *it.curriculum_eval)
+                                           : std::string()) +
+                       (critic ? fmt::format(" | style {:+.3f} D {:+.2f}/{:+.2f}",
+                                                      it.style_reward, it.critic.d_reference,
+                                                      it.critic.d_policy)
+                                        : std::string()),
+                   it.ppo.learning_rate, tty ? "   " : "\n");
+}
+
+void RunTrain(const TrainOptions& o) {
+  CheckTrainOptions(o);
+  const bool resuming = !o.resume.empty();
+  const bool writer = rl::Communicator::World().rank() == 0;
+  const std::string dir = resuming ? o.resume : o.out;
+  auto [config, stunt, params_file] = SetUpRun(o, dir, resuming, writer);
+  const auto& r = config.runner;
   const umv::UmvParams params = umv::LoadParamsOrDefaults(params_file);
 
   rl::OnPolicyRunner runner(config, stunt, params, dir);
@@ -138,22 +175,7 @@ void RunTrain(const TrainOptions& o) {
       rate = rate == 0.0 ? it.steps_per_s : 0.9 * rate + 0.1 * it.steps_per_s;
       const double remaining = static_cast<double>(r.iterations - it.iteration) *
                                config.ppo.steps_per_env * r.num_envs / rate;
-      fmt::print("{}it {}/{} {}| {:.1f}k steps/s | ETA {} | return {:.2f} | len {:.0f} | v err "
-                 "{:.2f} w err {:.2f} | stunt {:.0f}% ({}/{}){} | lr {:.1e}{}",
-                 tty ? "\r" : "", it.iteration, r.iterations,
-                 it.driving_phase ? "driving phase " : "", it.steps_per_s / 1e3,
-                 Duration(remaining), it.mean_return, it.mean_length, it.speed_error,
-                 it.yaw_rate_error, 100.0 * it.stunt_success_rate, it.stunts_succeeded,
-                 it.stunts_triggered,
-                 (it.curriculum_level < 1.0 ? fmt::format(" | level {:.4g}", it.curriculum_level)
-                                             : std::string()) +
-                     (it.curriculum_eval ? fmt::format(" | eval {:.0f}%", 100.0 * *it.curriculum_eval)
-                                         : std::string()) +
-                     (runner.critic() ? fmt::format(" | style {:+.3f} D {:+.2f}/{:+.2f}",
-                                                    it.style_reward, it.critic.d_reference,
-                                                    it.critic.d_policy)
-                                      : std::string()),
-                 it.ppo.learning_rate, tty ? "   " : "\n");
+      fmt::print("{}", ProgressLine(it, r, remaining, runner.critic() != nullptr, tty));
       std::fflush(stdout);
     });
   } catch (const rl::NonFiniteError& e) {
