@@ -99,18 +99,17 @@ RunSetup SetUpRun(const TrainOptions& o, const std::string& dir, bool resuming, 
       fs::remove(dir + "/log.jsonl");
     }
   }
-  auto& r = s.config.runner;
-  if (o.envs > 0) r.num_envs = o.envs;
-  if (o.iterations > 0) r.iterations = o.iterations;
-  if (o.seed >= 0) r.seed = o.seed;
-  if (o.threads > 0) r.threads = o.threads;
-  if (o.checkpoint_every > 0) r.checkpoint_every = o.checkpoint_every;
-  if (o.time_budget >= 0) r.time_budget_s = o.time_budget;
-  if (o.driving_only) r.driving_only = true;
-  if (!o.baseline.empty()) {
-    s.config.task.method = rl::TaskMethod::kWasabi;  // the one --baseline allows
-    if (o.interval > 0.0) s.config.task.wasabi.interval_s = o.interval;
-  }
+  rl::TrainOverrides over;
+  over.envs = o.envs;
+  over.iterations = o.iterations;
+  over.seed = o.seed;
+  over.threads = o.threads;
+  over.checkpoint_every = o.checkpoint_every;
+  over.time_budget_s = o.time_budget;
+  over.driving_only = o.driving_only;
+  over.baseline = !o.baseline.empty();  // wasabi, the one --baseline allows
+  over.interval_s = o.interval;
+  rl::ApplyOverrides(over, s.config);
   return s;
 }
 

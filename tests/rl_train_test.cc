@@ -158,10 +158,12 @@ TEST(TrainConfigTest, EveryPolicyCommandGivesItsRunsConfiguration) {
       return flags.contains(key) ? flags.at(key) : otherwise;
     };
     TrainConfig config = LoadTrainConfig(flag("--config", "configs/train.yaml"));
-    if (flags.contains("--seed")) config.runner.seed = std::stoi(flags.at("--seed"));
-    if (flags.contains("--envs")) config.runner.num_envs = std::stoi(flags.at("--envs"));
-    if (flags.contains("--baseline")) config.task.method = TaskMethod::kWasabi;  // its only value
-    if (flags.contains("--interval")) config.task.wasabi.interval_s = std::stod(flags.at("--interval"));
+    TrainOverrides over;
+    over.seed = std::stoi(flag("--seed", "-1"));
+    over.envs = std::stoi(flag("--envs", "0"));
+    over.baseline = flags.contains("--baseline");
+    over.interval_s = std::stod(flag("--interval", "0"));
+    ApplyOverrides(over, config);
     const TrainConfig shipped = LoadTrainConfig((folder / "config.yaml").string());
     config.runner.iterations = shipped.runner.iterations;
     config.runner.threads = shipped.runner.threads;

@@ -11,9 +11,6 @@
 namespace rl {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
 // moves j forward (from 1) until arc[j - 1] <= d <= arc[j] and returns d's fraction of that
 // sample interval, for the callers' walks along increasing arc lengths
 double AdvanceToArc(const DenseCurve& c, double d, std::size_t& j) {

@@ -225,16 +225,15 @@ void LineRideEnv::DrivingStep(const BaseState& b, EnvStep& out) {
   tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
   // a track-stand's and backing up's own kernel widths where set (0 = the command's usual one)
   const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
-  const auto sigma = [track_stand](double stand, double usual) {
-    return track_stand && stand > 0.0 ? stand : usual;
+  const bool backward = command_.speed < 0.0;
+  const auto width = [](bool applies, double own, double usual) {
+    return applies && own > 0.0 ? own : usual;
   };
-  const double speed_sigma = command_.speed < 0.0 && w.backward_speed_sigma > 0.0
-                                 ? w.backward_speed_sigma
-                                 : sigma(w.track_stand_speed_sigma, w.speed_tracking_sigma);
-  const double sv = dv / speed_sigma;
+  const double sv = dv / width(backward, w.backward_speed_sigma,
+                               width(track_stand, w.track_stand_speed_sigma, w.speed_tracking_sigma));
   terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
   terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-  const double sw = dw / sigma(w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
+  const double sw = dw / width(track_stand, w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
   terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
   terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
   const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;

@@ -21,8 +21,6 @@ namespace {
 
 using common::FormatNumber;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // shipped-file defaults, documented in stunts/README.md
 constexpr double kDefaultMargin = 0.30;        // [m], the paper's value for every stunt

@@ -91,6 +91,19 @@ std::string FormatTrainConfig(const TrainConfig& config) {
                               "comments; keys left out keep their defaults.\n");
 }
 
+void ApplyOverrides(const TrainOverrides& o, TrainConfig& c) {
+  RunnerConfig& r = c.runner;
+  if (o.envs > 0) r.num_envs = o.envs;
+  if (o.iterations > 0) r.iterations = o.iterations;
+  if (o.seed >= 0) r.seed = o.seed;
+  if (o.threads > 0) r.threads = o.threads;
+  if (o.checkpoint_every > 0) r.checkpoint_every = o.checkpoint_every;
+  if (o.time_budget_s >= 0) r.time_budget_s = o.time_budget_s;
+  if (o.driving_only) r.driving_only = true;
+  if (o.baseline) c.task.method = TaskMethod::kWasabi;
+  if (o.interval_s > 0.0) c.task.wasabi.interval_s = o.interval_s;
+}
+
 TaskConfig PolicyTask(const Policy& policy, const std::string& path) {
   return policy.config_yaml.empty() ? TaskConfig{}
                                     : ParseTrainConfig(policy.config_yaml, path + " (its config)").task;

@@ -6,12 +6,16 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include "common/fields.h"
 
 namespace rl {
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 using Vec3 = Eigen::Vector3d;
 using Quat = Eigen::Quaterniond;

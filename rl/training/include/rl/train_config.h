@@ -52,6 +52,17 @@ TrainConfig ParseTrainConfig(const std::string& yaml_text, const std::string& or
 /// that file's configuration instead of the defaults, and its keys override the base's.
 TrainConfig LoadTrainConfig(const std::string& path);
 std::string FormatTrainConfig(const TrainConfig& c);
+/// `umv train`'s command-line overrides of a configuration; a value left at its default here
+/// keeps the configuration's own.
+struct TrainOverrides {
+  int envs = 0, iterations = 0, seed = -1, threads = 0, checkpoint_every = 0;
+  double time_budget_s = -1.0;
+  bool driving_only = false;
+  bool baseline = false;  ///< --baseline wasabi: task.method wasabi
+  double interval_s = 0.0;  ///< --interval: task.wasabi.interval_s
+};
+void ApplyOverrides(const TrainOverrides& o, TrainConfig& c);
+
 /// The task a policy was trained on (from its config; the defaults for a policy without
 /// one); `path` names the policy file in errors.
 TaskConfig PolicyTask(const Policy& policy, const std::string& path);
