@@ -105,19 +105,141 @@ std::size_t TerminalColumns() {
   return 80;
 }
 
-void RunDrive(const DriveOptions& o) {
-  if (!isatty(STDIN_FILENO))
-    throw common::ConfigError(
-        "umv drive: standard input is not a terminal; use umv client for scripted commands");
-  service::ServiceClient client(o.client);
-  fmt::print("umv drive: waiting for umv serve on DDS domain {} ...\n", o.client.transport.domain);
+// what the driver has asked for, and what to show
+struct DriveState {
+  double speed = 0.0, yaw = 0.0, rho = 0.0;
+  std::string last_result = "no result yet", last_note;
+  bool quit = false, changed = true;
+};
+
+void SendStunt(service::ServiceClient& client, const std::string& name, DriveState& d) {
+  client.SendStunt(name);
+  d.last_note = "sent " + name;
+}
+
+// the keys waiting on standard input (arrows come as ESC [ A..D), within 50 ms
+void ReadKeys(service::ServiceClient& client, const std::vector<std::string>& stunts,
+              DriveState& d) {
+  pollfd p{STDIN_FILENO, POLLIN, 0};
+  if (poll(&p, 1, 50) <= 0) return;
+  char buf[64];
+  const ssize_t n = read(STDIN_FILENO, buf, sizeof(buf));
+  for (ssize_t i = 0; i < n; ++i) {
+    char k = buf[i];
+    if (k == 27 && i + 2 < n && buf[i + 1] == '[') {
+      k = "wsda"[std::clamp(buf[i + 2] - 'A', 0, 3)];
+      i += 2;
+    }
+    d.changed = d.changed || (k != 0 && std::strchr("wsadrf ", k) != nullptr);
+    switch (k) {
+      case 'w':
+        d.speed += kSpeedStep;
+        break;
+      case 's':
+        d.speed -= kSpeedStep;
+        break;
+      case 'a':
+        d.yaw += kYawStep;
+        break;
+      case 'd':
+        d.yaw -= kYawStep;
+        break;
+      case 'r':
+        d.rho += kRhoStep;
+        break;
+      case 'f':
+        d.rho -= kRhoStep;
+        break;
+      case ' ':
+        d.speed = d.yaw = 0.0;
+        break;
+      case 'q':
+      case 3:
+      case 4:
+        d.quit = true;
+        break;
+      default:
+        if (k >= '1' && k <= '9' && static_cast<std::size_t>(k - '1') < stunts.size())
+          SendStunt(client, stunts[static_cast<std::size_t>(k - '1')], d);
+    }
+  }
+}
+
+// the gamepad's sticks set the command, its buttons trigger stunts
+void ReadGamepad(Gamepad& pad, std::array<double, 8>& axes, const linerides::CommandLimits& lim,
+                 service::ServiceClient& client, const std::vector<std::string>& stunts,
+                 DriveState& d) {
+  std::vector<int> pressed;
+  if (pad.Poll(axes, pressed)) {
+    d.speed = axes[1] < 0 ? -axes[1] * lim.speed_max() : axes[1] * lim.speed_min();
+    d.yaw = -axes[0] * lim.yaw_rate_max();
+    d.rho = lim.rho_min() + 0.5 * (1.0 - axes[4]) * (lim.rho_max() - lim.rho_min());
+    d.changed = true;
+  }
+  for (int b : pressed)
+    if (static_cast<std::size_t>(b) < stunts.size())
+      SendStunt(client, stunts[static_cast<std::size_t>(b)], d);
+}
+
+// the results and notices that came back
+void TakeEvents(service::ServiceClient& client, DriveState& d) {
+  for (const service::ServiceEvent& e : client.TakeEvents()) {
+    if (e.kind == service::ServiceEvent::Kind::kResult) {
+      const auto& r = e.result;
+      d.last_result = r.success() ? fmt::format("{} success: apex {:.2f} m, {:.2f} m long",
+                                                r.stunt(), r.apex_height(), r.airborne_length())
+                                  : fmt::format("{} failed: {}", r.stunt(), r.failure_reason());
+    } else if (e.status.kind() == linerides::STATUS_REJECTED ||
+               e.status.kind() == linerides::STATUS_ROBOT_RESET) {
+      d.last_note = e.status.reason();
+    } else if (e.status.kind() == linerides::STATUS_STOPPING) {
+      d.last_note = "the service stopped";
+    }
+  }
+}
+
+// one line redrawn in place, as wide as the terminal allows: the parts in this order, each
+// whole or not at all (a longer line would wrap and scroll at every redraw)
+std::string StatusLine(const DriveState& d, const std::optional<linerides::RobotState>& s,
+                       std::size_t width) {
+  const std::string mode = !s ? "no state"
+                           : s->mode() == linerides::MODE_STUNT
+                               ? fmt::format("{} wp {}/{}", s->active_stunt(),
+                                             s->waypoint_index(), s->waypoint_total())
+                               : "driving";
+  const std::vector<std::string> parts = {
+      fmt::format("t {:.1f}", s ? s->sim_time() : 0.0),
+      fmt::format("cmd v {:+.1f} w {:+.1f} rho {:.2f}", d.speed, d.yaw, d.rho),
+      fmt::format("v {:+.2f} w {:+.2f} z {:.2f}", s ? service::ForwardSpeed(*s) : 0.0,
+                  s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0),
+      d.last_result, mode, d.last_note};
+  std::string line = parts.front().substr(0, width);  // the time, cut only in a tiny terminal
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    if (parts[k].empty()) continue;
+    if (line.size() + 3 + parts[k].size() > width) break;
+    line += " | " + parts[k];
+  }
+  return line;
+}
+
+// waits for umv serve's first heartbeat; throws when none comes
+linerides::ServiceStatus Connect(service::ServiceClient& client, int domain) {
+  fmt::print("umv drive: waiting for umv serve on DDS domain {} ...\n", domain);
   std::fflush(stdout);
   if (!client.WaitForService(std::chrono::seconds(10)) ||
       !client.WaitFor([&] { return client.last_heartbeat().has_value(); }, std::chrono::seconds(3)))
     throw std::runtime_error(fmt::format(
         "no umv serve answered on DDS domain {} within 10 s: start it or give the same --domain",
-        o.client.transport.domain));
-  const linerides::ServiceStatus hello = *client.last_heartbeat();
+        domain));
+  return *client.last_heartbeat();
+}
+
+void RunDrive(const DriveOptions& o) {
+  if (!isatty(STDIN_FILENO))
+    throw common::ConfigError(
+        "umv drive: standard input is not a terminal; use umv client for scripted commands");
+  service::ServiceClient client(o.client);
+  const linerides::ServiceStatus hello = Connect(client, o.client.transport.domain);
   const linerides::CommandLimits& lim = hello.limits();
   const std::vector<std::string> stunts = hello.stunts();
 
@@ -134,118 +256,22 @@ void RunDrive(const DriveOptions& o) {
                std::min<std::size_t>(stunts.size(), 9));
 
   RawTerminal raw;
-  double speed = 0.0, yaw = 0.0, rho = 0.5 * (lim.rho_min() + lim.rho_max());
+  DriveState d;
+  d.rho = 0.5 * (lim.rho_min() + lim.rho_max());
   std::array<double, 8> axes{};
-  std::string last_result = "no result yet", last_note;
-  bool quit = false, changed = true;
-  while (!quit) {
-    // keys (arrows come as ESC [ A..D)
-    pollfd p{STDIN_FILENO, POLLIN, 0};
-    if (poll(&p, 1, 50) > 0) {
-      char buf[64];
-      const ssize_t n = read(STDIN_FILENO, buf, sizeof(buf));
-      for (ssize_t i = 0; i < n; ++i) {
-        char k = buf[i];
-        if (k == 27 && i + 2 < n && buf[i + 1] == '[') {
-          k = "wsda"[std::clamp(buf[i + 2] - 'A', 0, 3)];
-          i += 2;
-        }
-        const bool command_key = k != 0 && std::strchr("wsadrf ", k) != nullptr;
-        changed = changed || command_key;
-        switch (k) {
-          case 'w':
-            speed += kSpeedStep;
-            break;
-          case 's':
-            speed -= kSpeedStep;
-            break;
-          case 'a':
-            yaw += kYawStep;
-            break;
-          case 'd':
-            yaw -= kYawStep;
-            break;
-          case 'r':
-            rho += kRhoStep;
-            break;
-          case 'f':
-            rho -= kRhoStep;
-            break;
-          case ' ':
-            speed = yaw = 0.0;
-            break;
-          case 'q':
-          case 3:
-          case 4:
-            quit = true;
-            break;
-          default:
-            if (k >= '1' && k <= '9' && static_cast<std::size_t>(k - '1') < stunts.size()) {
-              const std::string& name = stunts[static_cast<std::size_t>(k - '1')];
-              client.SendStunt(name);
-              last_note = "sent " + name;
-            }
-        }
-      }
-    }
-    // gamepad: sticks set the command, buttons trigger stunts
-    std::vector<int> pressed;
-    if (pad && pad->ok() && pad->Poll(axes, pressed)) {
-      speed = axes[1] < 0 ? -axes[1] * lim.speed_max() : axes[1] * lim.speed_min();
-      yaw = -axes[0] * lim.yaw_rate_max();
-      rho = lim.rho_min() + 0.5 * (1.0 - axes[4]) * (lim.rho_max() - lim.rho_min());
-      changed = true;
-    }
-    for (int b : pressed)
-      if (static_cast<std::size_t>(b) < stunts.size()) {
-        client.SendStunt(stunts[static_cast<std::size_t>(b)]);
-        last_note = "sent " + stunts[static_cast<std::size_t>(b)];
-      }
-    speed = std::clamp(speed, lim.speed_min(), lim.speed_max());
-    yaw = std::clamp(yaw, lim.yaw_rate_min(), lim.yaw_rate_max());
-    rho = std::clamp(rho, lim.rho_min(), lim.rho_max());
-    if (changed) client.SendDrive(speed, yaw, rho, rho);
-    changed = false;
-
-    // what came back
-    for (const service::ServiceEvent& e : client.TakeEvents()) {
-      if (e.kind == service::ServiceEvent::Kind::kResult) {
-        const auto& r = e.result;
-        last_result = r.success() ? fmt::format("{} success: apex {:.2f} m, {:.2f} m long",
-                                                r.stunt(), r.apex_height(), r.airborne_length())
-                                  : fmt::format("{} failed: {}", r.stunt(), r.failure_reason());
-      } else if (e.status.kind() == linerides::STATUS_REJECTED ||
-                 e.status.kind() == linerides::STATUS_ROBOT_RESET) {
-        last_note = e.status.reason();
-      } else if (e.status.kind() == linerides::STATUS_STOPPING) {
-        last_note = "the service stopped";
-      }
-    }
-    const auto s = client.last_state();
-    const std::string mode = !s ? "no state"
-                             : s->mode() == linerides::MODE_STUNT
-                                 ? fmt::format("{} wp {}/{}", s->active_stunt(),
-                                               s->waypoint_index(), s->waypoint_total())
-                                 : "driving";
-    // one line redrawn in place, as wide as the terminal allows: the parts in this order,
-    // each whole or not at all (a longer line would wrap and scroll at every redraw)
-    const std::vector<std::string> parts = {
-        fmt::format("t {:.1f}", s ? s->sim_time() : 0.0),
-        fmt::format("cmd v {:+.1f} w {:+.1f} rho {:.2f}", speed, yaw, rho),
-        fmt::format("v {:+.2f} w {:+.2f} z {:.2f}", s ? service::ForwardSpeed(*s) : 0.0,
-                    s ? s->angular_velocity()[2] : 0.0, s ? s->position()[2] : 0.0),
-        last_result, mode, last_note};
-    const std::size_t width = TerminalColumns() - 1;
-    std::string line = parts.front().substr(0, width);  // the time, cut only in a tiny terminal
-    for (std::size_t k = 1; k < parts.size(); ++k) {
-      if (parts[k].empty()) continue;
-      if (line.size() + 3 + parts[k].size() > width) break;
-      line += " | " + parts[k];
-    }
-    fmt::print("\r\033[K{}", line);
+  while (!d.quit) {
+    ReadKeys(client, stunts, d);
+    if (pad && pad->ok()) ReadGamepad(*pad, axes, lim, client, stunts, d);
+    d.speed = std::clamp(d.speed, lim.speed_min(), lim.speed_max());
+    d.yaw = std::clamp(d.yaw, lim.yaw_rate_min(), lim.yaw_rate_max());
+    d.rho = std::clamp(d.rho, lim.rho_min(), lim.rho_max());
+    if (d.changed) client.SendDrive(d.speed, d.yaw, d.rho, d.rho);
+    d.changed = false;
+    TakeEvents(client, d);
+    fmt::print("\r\033[K{}", StatusLine(d, client.last_state(), TerminalColumns() - 1));
     std::fflush(stdout);
   }
-  client.SendDrive(0.0, 0.0, rho, rho);  // leave the robot standing
+  client.SendDrive(0.0, 0.0, d.rho, d.rho);  // leave the robot standing
   fmt::print("\n");
 }
 

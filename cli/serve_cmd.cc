@@ -113,9 +113,14 @@ void AddServeCommand(CLI::App& app) {
                 "domain randomization as in training (pushes, sensor noise, physics scales)");
   cmd->add_option("--seed", o->deployment.seed, "seed of the robot's resets")
       ->capture_default_str();
-  cmd->add_option("--test-push-at", o->server.inject_push_at,
-                  "test aid: push the robot violently at this simulated time [s] (a blow-up or "
-                  "a fall, then a reset)");
+  cmd->add_option("--push-at", o->deployment.push_at,
+                  "push the robot sideways and up at this simulated time [s], once (a "
+                  "robustness check)");
+  cmd->add_option("--push-speed", o->deployment.push_speed,
+                  "the push's size [m/s] (10000 makes the simulation blow up: then the robot "
+                  "is reset)")
+      ->check(CLI::Range(-1e6, 1e6))
+      ->capture_default_str();
   cmd->add_option("--record", o->deployment.record,
                   "record every episode (between resets) to this file for umv replay; written "
                   "when the service stops (as FILE.part until then)");

@@ -46,6 +46,7 @@ task:
       max: 10                            # [s] posture command resampling interval, upper end
     standing_share: 0.15                   # [-] share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)
     backward_share: 0                    # [-] share of the other speed commands that back up, from speed.min to 0 (ours; 0 = the whole range at once)
+    backward_yaw_rate: 0                 # [rad/s] largest |yaw-rate command| while the speed command backs up (ours; 0 = the yaw_rate range)
   rewards:
     line: 10                             # [1/m] guideline tracking: -(change of distance to the goal)
     key_orientation: 5                   # [-] position-based key orientation: exp(-theta) on reaching its waypoint

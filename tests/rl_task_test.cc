@@ -561,6 +561,39 @@ TEST(LineRideEnvTest, BackwardShareSplitsTheSpeedCommandsAtZero) {
   EXPECT_NEAR(forward_sum / (moving - backward), 1.0, 0.1);        // uniform on [0, 2]
 }
 
+// commands.backward_yaw_rate (ours): while the speed command backs up, the yaw-rate command
+// is clipped to +-that; forward commands keep the whole range
+TEST(LineRideEnvTest, BackwardYawRateBoundsTheTurnsWhileBackingUp) {
+  TaskConfig c;
+  c.commands.backward_share = 0.5;
+  c.commands.backward_yaw_rate = 0.4;
+  c.commands.speed = {-1.0, 2.0};
+  c.commands.yaw_rate = {-1.5, 1.5};
+  c.commands.speed_interval = {0.02, 0.1};
+  c.commands.yaw_rate_interval = {0.02, 0.1};
+  LineRideOptions o;
+  o.randomize = false;
+  o.auto_trigger = false;
+  auto env = MakeEnv(o, c);
+  env->Reset(5);
+  int backward = 0, at_bound = 0, forward_wide = 0;
+  for (int n = 0; n < 4000; ++n) {
+    if (env->Step(std::vector<float>{0.0f, 0.0f, 0.0f, 0.5f}).done()) env->Reset(5 + n);
+    const double v = env->command().speed, w = env->command().yaw_rate;
+    if (v < 0.0) {
+      ++backward;
+      ASSERT_LE(std::abs(w), 0.4) << n;
+      if (std::abs(w) == 0.4) ++at_bound;
+    } else if (std::abs(w) > 0.4) {
+      ++forward_wide;
+    }
+  }
+  EXPECT_GT(backward, 1000);
+  // uniform on [-1.5, 1.5] clipped to +-0.4: 1.1/1.5 of the backward commands at the bound
+  EXPECT_NEAR(static_cast<double>(at_bound) / backward, 1.1 / 1.5, 0.05);
+  EXPECT_GT(forward_wide, 1000);  // forward commands turn as fast as the range allows
+}
+
 // The task is left-right symmetric in driving mode: two UMVs given mirrored yaw-rate commands
 // and mirrored actions (a lean-steering controller on the first one's observation) see
 // mirrored observations (LineRidesMirror) and earn the same reward, term by term, over 4 s.

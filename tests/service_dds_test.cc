@@ -373,7 +373,8 @@ TEST_F(ServiceTest, EveryBadInputGetsAStatusAndTheServiceKeepsServing) {
 }
 
 TEST_F(ServiceTest, BlowUpResetsTheRobotAndSaysSo) {
-  Start(10.0, {"--test-push-at", "40.0"});  // 4 s after the start: connected by then
+  // 4 s after the start (connected by then), a push that blows the simulation up
+  Start(10.0, {"--push-at", "40.0", "--push-speed", "1e4"});
   auto c = Connect();
   ASSERT_TRUE(c);
   ASSERT_TRUE(c->WaitFor([&] { return c->last_state().has_value(); }, 5s));

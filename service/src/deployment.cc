@@ -249,9 +249,11 @@ StepOutput Deployment::Step() {
   // the active policy on the current observation
   const std::span<const float> action =
       actor_.Act(policies_[static_cast<std::size_t>(active_)].policy, *env_, /*leading=*/true);
-  if (pending_push_ != 0.0) {
-    env_->robot().Kick(Eigen::Vector3d(0.0, pending_push_, pending_push_));
-    pending_push_ = 0.0;
+  StepOutput out;
+  if (config_.push_at >= 0.0 && sim_time_ >= config_.push_at) {
+    env_->robot().Kick(Eigen::Vector3d(0.0, config_.push_speed, config_.push_speed));
+    out.pushed = config_.push_speed;
+    config_.push_at = -1.0;  // once
   }
   const int falls_before = env_->episode().falls;
   rl::EnvStep s;
@@ -272,7 +274,6 @@ StepOutput Deployment::Step() {
       end = e;
   if (recording_) recorder_.Step(*env_, env_->events());
   env_->ClearEvents();
-  StepOutput out;
   if (pending_ && (end || s.terminated)) {
     // no end event only when the env refused a non-finite action: a blow-up
     out.result = MakeResult(end ? &*end : nullptr, std::string(rl::StuntFailureName(rl::StuntFailure::kBlowUp)));

@@ -74,6 +74,55 @@ struct Server::Impl {
     ++deployment.health().results_published();
   }
 
+  using Say = std::function<void(const std::string&)>;
+
+  // the commands that arrived since the last step; a refused one never stops the loop
+  void TakeCommands(const Say& say) {
+    linerides::DriveCommand drive;
+    linerides::StuntCommand stunt;
+    fdds::SampleInfo info;
+    while (drive_reader->take_next_sample(&drive, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (const auto why = deployment.Drive(drive)) {
+        PublishStatus(linerides::STATUS_REJECTED, linerides::COMMAND_DRIVE, drive.client_id(), "",
+                      drive.seq(), *why);
+        say(fmt::format("drive command {} of '{}' refused: {}", drive.seq(), drive.client_id(),
+                        *why));
+      }
+    }
+    while (stunt_reader->take_next_sample(&stunt, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (const auto why = deployment.Stunt(stunt)) {
+        PublishStatus(linerides::STATUS_REJECTED, linerides::COMMAND_STUNT, stunt.client_id(),
+                      stunt.request_id(), 0, *why);
+        say(fmt::format("stunt '{}' (request {}) refused: {}", stunt.stunt(), stunt.request_id(),
+                        *why));
+      } else {
+        PublishStatus(linerides::STATUS_ACCEPTED, linerides::COMMAND_STUNT, stunt.client_id(),
+                      stunt.request_id(), 0, "stunt " + stunt.stunt() + " triggered");
+        say(fmt::format("stunt '{}' (request {}) triggered", stunt.stunt(), stunt.request_id()));
+      }
+    }
+  }
+
+  // what one policy step produced: the state, a result, a reset
+  void PublishStep(const StepOutput& out, const Say& say) {
+    linerides::RobotState state;
+    deployment.FillState(state);
+    state_writer->write(&state);
+    if (out.result) {
+      PublishResult(*out.result);
+      say(fmt::format(
+          "result of {} (request {}): {}{}", out.result->stunt(), out.result->request_id(),
+          out.result->success() ? "success" : "failed: ", out.result->failure_reason()));
+    }
+    if (out.reset_reason) {
+      PublishStatus(linerides::STATUS_ROBOT_RESET, linerides::COMMAND_NONE, "", "", 0,
+                    *out.reset_reason);
+      say(*out.reset_reason);
+    }
+  }
+
   Deployment& deployment;
   ServerConfig config;
   Participant participant;
@@ -107,56 +156,11 @@ void Server::Run(const std::atomic<bool>& stop,
   Clock::time_point last_heartbeat = next;
   double last_heartbeat_sim = d.sim_time();
   m.PublishStatus(linerides::STATUS_HEARTBEAT, linerides::COMMAND_NONE, "", "", 0, "serving");
-  linerides::RobotState state;
-  linerides::DriveCommand drive;
-  linerides::StuntCommand stunt;
-  fdds::SampleInfo info;
-
   while (!stop.load()) {
-    // commands that arrived since the last step; a refused one never stops the loop
-    while (m.drive_reader->take_next_sample(&drive, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      if (const auto why = d.Drive(drive)) {
-        m.PublishStatus(linerides::STATUS_REJECTED, linerides::COMMAND_DRIVE, drive.client_id(), "",
-                        drive.seq(), *why);
-        say(fmt::format("drive command {} of '{}' refused: {}", drive.seq(), drive.client_id(),
-                        *why));
-      }
-    }
-    while (m.stunt_reader->take_next_sample(&stunt, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      if (const auto why = d.Stunt(stunt)) {
-        m.PublishStatus(linerides::STATUS_REJECTED, linerides::COMMAND_STUNT, stunt.client_id(),
-                        stunt.request_id(), 0, *why);
-        say(fmt::format("stunt '{}' (request {}) refused: {}", stunt.stunt(), stunt.request_id(),
-                        *why));
-      } else {
-        m.PublishStatus(linerides::STATUS_ACCEPTED, linerides::COMMAND_STUNT, stunt.client_id(),
-                        stunt.request_id(), 0, "stunt " + stunt.stunt() + " triggered");
-        say(fmt::format("stunt '{}' (request {}) triggered", stunt.stunt(), stunt.request_id()));
-      }
-    }
-    if (m.config.inject_push_at >= 0.0 && d.sim_time() >= m.config.inject_push_at) {
-      d.InjectPush(m.config.inject_push_speed);
-      m.config.inject_push_at = -1.0;
-      say(fmt::format("test aid: a push of {} m/s", m.config.inject_push_speed));
-    }
-
-    // one policy step and what it produced
+    m.TakeCommands(say);
     const StepOutput out = d.Step();
-    d.FillState(state);
-    m.state_writer->write(&state);
-    if (out.result) {
-      m.PublishResult(*out.result);
-      say(fmt::format(
-          "result of {} (request {}): {}{}", out.result->stunt(), out.result->request_id(),
-          out.result->success() ? "success" : "failed: ", out.result->failure_reason()));
-    }
-    if (out.reset_reason) {
-      m.PublishStatus(linerides::STATUS_ROBOT_RESET, linerides::COMMAND_NONE, "", "", 0,
-                      *out.reset_reason);
-      say(*out.reset_reason);
-    }
+    if (out.pushed) say(fmt::format("the scheduled push: {} m/s sideways and up", *out.pushed));
+    m.PublishStep(out, say);
 
     // health once a second, then wait for the next step's time
     const Clock::time_point now = Clock::now();

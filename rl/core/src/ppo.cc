@@ -332,11 +332,96 @@ MiniBatch Ppo::Gather(std::span<const int> indices) const {
   return b;
 }
 
+namespace {
+
+// one block of a mini-batch: its partial sums and gradients of the PPO loss
+struct LossPartial {
+  double surrogate = 0.0, value = 0.0, symmetry = 0.0;
+  int clipped = 0;
+  std::vector<float> actor_grad, critic_grad;
+  VecF log_std_grad;
+};
+
+// the clipped surrogate of columns c0.. of the batch (mean: the actor's output for them), and
+// its gradient through log pi(a | s): d loss / d mu into dmean, d loss / d log_std into p
+void SurrogateBlock(const MiniBatch& batch, int c0, const MatF& mean, const VecF& log_std,
+                    const Eigen::ArrayXf& inv_var, float clip, float inv_b, MatF& dmean,
+                    LossPartial& p) {
+  const int n = static_cast<int>(mean.cols());
+  const MatF actions = batch.actions.middleCols(c0, n);
+  const VecF logp = GaussianLogProb(actions, mean, log_std);
+  const MatF diff = actions - mean;  // a - mu
+  for (int j = 0; j < n; ++j) {
+    const int g = c0 + j;
+    const float adv = batch.advantages(g);
+    const float ratio = std::exp(logp(j) - batch.old_log_prob(g));
+    const float surr1 = -adv * ratio;
+    const float surr2 = -adv * std::clamp(ratio, 1.0f - clip, 1.0f + clip);
+    p.surrogate += std::max(surr1, surr2);
+    if (ratio < 1.0f - clip || ratio > 1.0f + clip) ++p.clipped;
+    // d max(surr1, surr2) / d logp: the unclipped branch is active, or nothing is
+    const float g_logp = surr1 >= surr2 ? -adv * ratio * inv_b : 0.0f;
+    // d logp / d mu = (a - mu) / var; d logp / d log_std = ((a - mu) / std)^2 - 1
+    dmean.col(j) = g_logp * (diff.col(j).array() * inv_var).matrix();
+    p.log_std_grad += g_logp * ((diff.col(j).array().square() * inv_var) - 1.0f).matrix();
+  }
+}
+
+// symmetry: |mu(s') - S mu(s)|^2 of columns c0.., its gradient through both forward passes
+// (the mirrored one's into p.actor_grad here, the other's added to dmean)
+void SymmetryBlock(const Mlp& actor, const MiniBatch& batch, int c0, const MatF& mean,
+                   const VecF& action_sign, float cs, float inv_b, MatF& dmean, LossPartial& p) {
+  const int n = static_cast<int>(mean.cols());
+  MlpCache mirror_cache;
+  MatF mirror_mean;
+  actor.Forward(batch.mirror_obs.middleCols(c0, n), mirror_mean, &mirror_cache);
+  MatF dmirror(mirror_mean.rows(), n);
+  for (int j = 0; j < n; ++j) {
+    const float w = batch.mirror_weight(c0 + j);
+    const VecF d = mirror_mean.col(j) - action_sign.cwiseProduct(mean.col(j));
+    p.symmetry += w * d.squaredNorm();
+    dmirror.col(j) = 2.0f * cs * w * inv_b * d;
+    dmean.col(j) -= action_sign.cwiseProduct(dmirror.col(j));
+  }
+  actor.Backward(mirror_cache, dmirror, p.actor_grad);
+}
+
+// the value loss of columns c0..c0 + n (clipped squared error) and its gradient into p
+void ValueBlock(const Mlp& critic, const MiniBatch& batch, int c0, int n, const PpoConfig& config,
+                float inv_b, LossPartial& p) {
+  const float clip = static_cast<float>(config.clip);
+  const float cv = static_cast<float>(config.value_coef);
+  MlpCache critic_cache;
+  MatF value;
+  critic.Forward(batch.critic_obs.middleCols(c0, n), value, &critic_cache);
+  MatF dvalue(1, n);
+  for (int j = 0; j < n; ++j) {
+    const int g = c0 + j;
+    const float v = value(0, j), ret = batch.returns(g), old = batch.old_value(g);
+    const float unclipped = (v - ret) * (v - ret);
+    float dv = 2.0f * (v - ret);
+    float loss = unclipped;
+    if (config.clipped_value_loss) {
+      const float delta = v - old;
+      const float vc = old + std::clamp(delta, -clip, clip);
+      const float clipped = (vc - ret) * (vc - ret);
+      if (clipped > unclipped) {
+        loss = clipped;
+        dv = delta > -clip && delta < clip ? 2.0f * (vc - ret) : 0.0f;
+      }
+    }
+    p.value += loss;
+    dvalue(0, j) = cv * dv * inv_b;
+  }
+  critic.Backward(critic_cache, dvalue, p.critic_grad);
+}
+
+}  // namespace
+
 PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   const int B = static_cast<int>(batch.obs.cols());
   const float inv_b = 1.0f / static_cast<float>(B);
   const float clip = static_cast<float>(config_.clip);
-  const float cv = static_cast<float>(config_.value_coef);
   const VecF& log_std = model_.log_std;
   const Eigen::ArrayXf inv_var = (-2.0f * log_std.array()).exp();
   const int parts = (B + kLossBlock - 1) / kLossBlock;
@@ -347,87 +432,25 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   VecF action_sign = VecF::Ones(model_.num_actions());
   if (mirror && symmetry_)
     action_sign = Eigen::Map<const VecF>(symmetry_->action_sign.data(), model_.num_actions());
-  struct Partial {
-    double surrogate = 0.0, value = 0.0, symmetry = 0.0;
-    int clipped = 0;
-    std::vector<float> actor_grad, critic_grad;
-    VecF log_std_grad;
-  };
-  std::vector<Partial> partial(static_cast<std::size_t>(parts));
+  std::vector<LossPartial> partial(static_cast<std::size_t>(parts));
   MatF new_mean(model_.num_actions(), B);
   pool_.ParallelFor(parts, [&](int begin, int end) {
     for (int part = begin; part < end; ++part) {
-      Partial& p = partial[static_cast<std::size_t>(part)];
+      LossPartial& p = partial[static_cast<std::size_t>(part)];
       p.actor_grad.assign(static_cast<std::size_t>(model_.actor.num_params()), 0.0f);
       p.critic_grad.assign(static_cast<std::size_t>(model_.critic.num_params()), 0.0f);
       p.log_std_grad = VecF::Zero(log_std.size());
       const int c0 = part * kLossBlock;
       const int n = std::min(kLossBlock, B - c0);
-
-      // policy: clipped surrogate and its gradient through log pi(a | s)
       MlpCache actor_cache;
       MatF mean;
       model_.actor.Forward(batch.obs.middleCols(c0, n), mean, &actor_cache);
-      const MatF actions = batch.actions.middleCols(c0, n);
-      const VecF logp = GaussianLogProb(actions, mean, log_std);
-      const MatF diff = actions - mean;  // a - mu
       MatF dmean(mean.rows(), n);
-      for (int j = 0; j < n; ++j) {
-        const int g = c0 + j;
-        const float adv = batch.advantages(g);
-        const float ratio = std::exp(logp(j) - batch.old_log_prob(g));
-        const float surr1 = -adv * ratio;
-        const float surr2 = -adv * std::clamp(ratio, 1.0f - clip, 1.0f + clip);
-        p.surrogate += std::max(surr1, surr2);
-        if (ratio < 1.0f - clip || ratio > 1.0f + clip) ++p.clipped;
-        // d max(surr1, surr2) / d logp: the unclipped branch is active, or nothing is
-        const float g_logp = surr1 >= surr2 ? -adv * ratio * inv_b : 0.0f;
-        // d logp / d mu = (a - mu) / var; d logp / d log_std = ((a - mu) / std)^2 - 1
-        dmean.col(j) = g_logp * (diff.col(j).array() * inv_var).matrix();
-        p.log_std_grad += g_logp * ((diff.col(j).array().square() * inv_var) - 1.0f).matrix();
-      }
-      if (mirror) {
-        // symmetry: |mu(s') - S mu(s)|^2, its gradient through both forward passes
-        MlpCache mirror_cache;
-        MatF mirror_mean;
-        model_.actor.Forward(batch.mirror_obs.middleCols(c0, n), mirror_mean, &mirror_cache);
-        MatF dmirror(mirror_mean.rows(), n);
-        for (int j = 0; j < n; ++j) {
-          const float w = batch.mirror_weight(c0 + j);
-          const VecF d = mirror_mean.col(j) - action_sign.cwiseProduct(mean.col(j));
-          p.symmetry += w * d.squaredNorm();
-          dmirror.col(j) = 2.0f * cs * w * inv_b * d;
-          dmean.col(j) -= action_sign.cwiseProduct(dmirror.col(j));
-        }
-        model_.actor.Backward(mirror_cache, dmirror, p.actor_grad);
-      }
+      SurrogateBlock(batch, c0, mean, log_std, inv_var, clip, inv_b, dmean, p);
+      if (mirror) SymmetryBlock(model_.actor, batch, c0, mean, action_sign, cs, inv_b, dmean, p);
       model_.actor.Backward(actor_cache, dmean, p.actor_grad);
       new_mean.middleCols(c0, n) = mean;
-
-      // value: clipped squared error
-      MlpCache critic_cache;
-      MatF value;
-      model_.critic.Forward(batch.critic_obs.middleCols(c0, n), value, &critic_cache);
-      MatF dvalue(1, n);
-      for (int j = 0; j < n; ++j) {
-        const int g = c0 + j;
-        const float v = value(0, j), ret = batch.returns(g), old = batch.old_value(g);
-        const float unclipped = (v - ret) * (v - ret);
-        float dv = 2.0f * (v - ret);
-        float loss = unclipped;
-        if (config_.clipped_value_loss) {
-          const float delta = v - old;
-          const float vc = old + std::clamp(delta, -clip, clip);
-          const float clipped = (vc - ret) * (vc - ret);
-          if (clipped > unclipped) {
-            loss = clipped;
-            dv = delta > -clip && delta < clip ? 2.0f * (vc - ret) : 0.0f;
-          }
-        }
-        p.value += loss;
-        dvalue(0, j) = cv * dv * inv_b;
-      }
-      model_.critic.Backward(critic_cache, dvalue, p.critic_grad);
+      ValueBlock(model_.critic, batch, c0, n, config_, inv_b, p);
     }
   });
 
@@ -437,7 +460,7 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
   out.critic_grad.assign(static_cast<std::size_t>(model_.critic.num_params()), 0.0f);
   VecF log_std_grad = VecF::Zero(log_std.size());
   int clipped = 0;
-  for (const Partial& p : partial) {
+  for (const LossPartial& p : partial) {
     out.surrogate += p.surrogate;
     out.value += p.value;
     out.symmetry += p.symmetry;

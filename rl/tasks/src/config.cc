@@ -19,16 +19,8 @@ void AddRandom(Fields& f, const std::string& key, RandomRange& r, double lo, dou
   f.push_back({key + ".max", &r.max, lo, hi, "-", doc + ", upper end"});
 }
 
-}  // namespace
-
-Fields TaskFields(TaskConfig& c, const std::string& prefix) {
-  Fields f;
-  f.push_back({prefix + "method", common::BindEnum(&c.method, {kTaskMethodNames.begin(), kTaskMethodNames.end()}), 0, 0, "-", "lineride, or wasabi for the time-indexed baseline"});
-  const std::string b = prefix + "wasabi.";
-  f.push_back({b + "interval_s", &c.wasabi.interval_s, 0.005, 10.0, "s", "baseline: time between reference waypoints"});
-  f.push_back({b + "tracking", &c.wasabi.tracking, 0.0, 1e6, "1/s", "baseline: exp(-|x - r(t)|^2 / sigma^2)"});
-  f.push_back({b + "tracking_sigma", &c.wasabi.tracking_sigma, 0.001, 10.0, "m", "baseline: tracking reward width"});
-  f.push_back({b + "hold_s", &c.wasabi.hold_s, 0.0, 60.0, "s", "baseline: the reference waits at its end this long"});
+// the episode, its stunt trigger and its ends
+void EpisodeFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string e = prefix + "episode.";
   f.push_back({e + "length_s", &c.episode.length_s, 0.1, 3600.0, "s", "episode length"});
   AddRange(f, e + "switch_s", c.episode.switch_s, 0.0, 600.0, "s",
@@ -51,7 +43,10 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
            "speed command (yaw rate 0) given when a stunt is due, until it starts (ours; 0 to 0 = none)");
   f.push_back({e + "trigger_max_wait_s", &c.episode.trigger_max_wait_s, 0.0, 1e3, "s",
                "a due stunt starts after waiting this long for that gate, open or not (ours; 0 = it waits)"});
+}
 
+// the driving commands
+void CommandFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string k = prefix + "commands.";
   AddRange(f, k + "speed", c.commands.speed, -10.0, 10.0, "m/s", "forward speed command");
   AddRange(f, k + "speed_interval", c.commands.speed_interval, 0.02, 600.0, "s",
@@ -67,7 +62,12 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
                "share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)"});
   f.push_back({k + "backward_share", &c.commands.backward_share, 0.0, 1.0, "-",
                "share of the other speed commands that back up, from speed.min to 0 (ours; 0 = the whole range at once)"});
+  f.push_back({k + "backward_yaw_rate", &c.commands.backward_yaw_rate, 0.0, 10.0, "rad/s",
+               "largest |yaw-rate command| while the speed command backs up (ours; 0 = the yaw_rate range)"});
+}
 
+// the reward weights and their kernel widths
+void RewardFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string r = prefix + "rewards.";
   auto& w = c.rewards;
   f.push_back({r + "line", &w.line, 0.0, 1e6, "1/m", "guideline tracking: -(change of distance to the goal)"});
@@ -96,7 +96,10 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({r + "stunt_speed_limit_threshold", &w.stunt_speed_limit_threshold, 0.0, 100.0, "m/s", "in stunt mode the penalty starts at the lower threshold (ours)"});
   f.push_back({r + "termination", &w.termination, -1e6, 0.0, "-", "once on a failure termination"});
   f.push_back({r + "fork_target_limit", &w.fork_target_limit, -1e6, 0.0, "1/(rad^2 s)", "fork target beyond the fork's stops, squared excess"});
+}
 
+// domain randomization
+void RandomizationFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string d = prefix + "randomization.";
   auto& dr = c.randomization;
   AddRandom(f, d + "mass", dr.mass, 0.1, 10.0, "added mass ratio");
@@ -114,7 +117,10 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({d + "kicks", &dr.kicks, 0, 0, "-", "push the base now and then"});
   f.push_back({d + "kick_speed", &dr.kick_speed, 0.0, 10.0, "m/s", "push U[-s, s] per horizontal axis"});
   AddRange(f, d + "kick_interval", dr.kick_interval, 0.02, 600.0, "s", "time between pushes");
+}
 
+// the action mapping and the observation
+void ActionFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string a = prefix + "actions.";
   f.push_back({a + "clip", &c.actions.clip, 0.1, 100.0, "-", "policy actions are clipped to +-clip"});
   f.push_back({a + "scale_upper_body", &c.actions.scale[0], 0.0, 10.0, "rad", "upper-body target = nominal + scale * a"});
@@ -125,7 +131,10 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
 
   f.push_back({prefix + "observations.heading", &c.observations.heading, 0, 0, "-",
                "actor also sees sin, cos of its heading in the trigger frame (ours)"});
+}
 
+// the curriculum
+void CurriculumFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string h = prefix + "curriculum.";
   auto& cu = c.curriculum;
   f.push_back({h + "height_start", &cu.height_start, 0.05, 1.0, "-", "guideline height scale at the start, 1 = no curriculum"});
@@ -141,6 +150,24 @@ Fields TaskFields(TaskConfig& c, const std::string& prefix) {
   f.push_back({h + "window", &cu.window, 1, 1000000, "-", "triggered stunts per window"});
   f.push_back({h + "eval_episodes", &cu.eval_episodes, 0, 100000, "-", "0: promote on training success; N: on N evaluation episodes (the mean action, ours)"});
   f.push_back({h + "eval_every", &cu.eval_every, 1, 1000000, "-", "iterations between those evaluations"});
+}
+
+}  // namespace
+
+Fields TaskFields(TaskConfig& c, const std::string& prefix) {
+  Fields f;
+  f.push_back({prefix + "method", common::BindEnum(&c.method, {kTaskMethodNames.begin(), kTaskMethodNames.end()}), 0, 0, "-", "lineride, or wasabi for the time-indexed baseline"});
+  const std::string b = prefix + "wasabi.";
+  f.push_back({b + "interval_s", &c.wasabi.interval_s, 0.005, 10.0, "s", "baseline: time between reference waypoints"});
+  f.push_back({b + "tracking", &c.wasabi.tracking, 0.0, 1e6, "1/s", "baseline: exp(-|x - r(t)|^2 / sigma^2)"});
+  f.push_back({b + "tracking_sigma", &c.wasabi.tracking_sigma, 0.001, 10.0, "m", "baseline: tracking reward width"});
+  f.push_back({b + "hold_s", &c.wasabi.hold_s, 0.0, 60.0, "s", "baseline: the reference waits at its end this long"});
+  EpisodeFields(f, c, prefix);
+  CommandFields(f, c, prefix);
+  RewardFields(f, c, prefix);
+  RandomizationFields(f, c, prefix);
+  ActionFields(f, c, prefix);
+  CurriculumFields(f, c, prefix);
   return f;
 }
 

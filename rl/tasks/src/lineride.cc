@@ -108,6 +108,9 @@ void LineRideEnv::SampleCommands(bool all) {
     next_yaw_rate_ = time_ + Sample(rng_, c.yaw_rate_interval);
   }
   if (standing_) command_.yaw_rate = 0.0;
+  const double backward_turn = c.backward_yaw_rate;
+  if (backward_turn > 0.0 && command_.speed < 0.0)
+    command_.yaw_rate = std::clamp(command_.yaw_rate, -backward_turn, backward_turn);
   if (all || time_ >= next_posture_) {
     command_.posture = {Sample(rng_, c.posture), Sample(rng_, c.posture)};
     next_posture_ = time_ + Sample(rng_, c.posture_interval);

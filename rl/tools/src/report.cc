@@ -308,10 +308,10 @@ std::string ReportCsv(const Report& r) {
   return out;
 }
 
-std::string ReportHtml(const Report& r) {
-  std::vector<std::string> names;
-  for (const ReportEntry& e : r.entries) names.push_back(e.name);
-  std::ostringstream o;
+namespace {
+
+// the page's head, and what was evaluated how
+void HtmlHead(std::ostringstream& o, const Report& r) {
   o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(r.stunt.name)
     << ": LineRides vs WASABI-style baseline</title><style>"
        "body{font-family:sans-serif;margin:24px;max-width:1200px}"
@@ -325,8 +325,12 @@ std::string ReportHtml(const Report& r) {
     << ". Success as for LineRides: every waypoint reached in order within the margin ("
     << Fixed(r.stunt.margin, 2) << " m), every key orientation within its threshold, no fall.</p>\n";
   o << "<p>Made by <code>" << Escape(r.command) << "</code></p>\n";
+}
 
-  // summary table
+// the summary table and its two charts
+void SuccessSection(std::ostringstream& o, const Report& r) {
+  std::vector<std::string> names;
+  for (const ReportEntry& e : r.entries) names.push_back(e.name);
   o << "<h2>Success</h2><table><tr><th>policy</th><th>method</th><th>interval [s]</th>"
        "<th>attempts</th><th>success rate</th><th>95% CI</th><th>mean score</th>"
        "<th>scores 0/1/2/3</th><th>falls</th></tr>\n";
@@ -354,8 +358,10 @@ std::string ReportHtml(const Report& r) {
                 {"0", "1", "2", "3"}, names, scores, {}, 1.0)
     << BarChart("Success rate per stunt, 95% CI", "success rate", {"all attempts"}, names, rates, cis, 1.0)
     << "</div>\n";
+}
 
-  // failures by waypoint
+// failures by the waypoint they were heading for
+void FailureSection(std::ostringstream& o, const Report& r) {
   std::map<int, bool> waypoints;
   for (const ReportEntry& e : r.entries)
     for (const auto& [w, n] : e.eval.failures_by_waypoint) waypoints[w] = true;
@@ -373,8 +379,10 @@ std::string ReportHtml(const Report& r) {
     o << "<td>" << Escape(reasons) << "</td></tr>\n";
   }
   o << "</table>\n";
+}
 
-  // trajectories over the guideline
+// base trajectories over the guideline
+void TrajectorySection(std::ostringstream& o, const Report& r) {
   o << "<h2>Base trajectories over the guideline (trigger frame)</h2><p>Grey: the guideline "
        "and its waypoints; solid: successful attempts, dashed: failed ones.</p><div class=\"figs\">\n";
   std::vector<Vec3> marks;
@@ -389,8 +397,10 @@ std::string ReportHtml(const Report& r) {
         << "\n";
   }
   o << "</div>\n";
+}
 
-  // key orientations
+// key orientations, commanded and realized
+void KeyOrientationSection(std::ostringstream& o, const Report& r) {
   o << "<h2>Key orientations: commanded vs realized pitch at 15 cm before landing</h2><table>"
        "<tr><th>policy</th><th>commanded (position keys, pitch)</th><th>realized mean</th>"
        "<th>min</th><th>max</th><th>samples</th></tr>\n";
@@ -409,8 +419,10 @@ std::string ReportHtml(const Report& r) {
     o << "<td>" << v.pitch_samples << "</td></tr>\n";
   }
   o << "</table>\n";
+}
 
-  // hops and driving
+// hops and driving
+void HopSection(std::ostringstream& o, const Report& r) {
   PaperHop paper{};
   const bool hop = PaperHopOf(r.stunt.name, paper);
   o << "<h2>Successful stunts and driving</h2><table><tr><th>policy</th><th>apex rise [m]</th>"
@@ -429,8 +441,10 @@ std::string ReportHtml(const Report& r) {
   }
   o << "</table><p>Apex, length and duration are means over successful attempts; driving errors "
        "are mean |measured - commanded| over the driving-mode steps between stunts.</p>\n";
+}
 
-  // training curves
+// training curves
+void TrainingSection(std::ostringstream& o, const Report& r) {
   o << "<h2>Training</h2><div class=\"figs\">";
   Plot curves("Stunt success rate during training", "env steps", "success rate (20-iteration mean)", 700, 340);
   curves.YRange(0.0, 1.0);
@@ -443,7 +457,21 @@ std::string ReportHtml(const Report& r) {
   }
   if (any) o << curves.Svg();
   else o << "<p>No training logs were found beside the policies.</p>";
-  o << "</div>\n</body></html>\n";
+  o << "</div>\n";
+}
+
+}  // namespace
+
+std::string ReportHtml(const Report& r) {
+  std::ostringstream o;
+  HtmlHead(o, r);
+  SuccessSection(o, r);
+  FailureSection(o, r);
+  TrajectorySection(o, r);
+  KeyOrientationSection(o, r);
+  HopSection(o, r);
+  TrainingSection(o, r);
+  o << "</body></html>\n";
   return o.str();
 }
 

@@ -42,12 +42,18 @@ struct DeploymentConfig {
   /// Record every episode (between resets) to this file (rl/recording.h); empty: none. The
   /// file appears when CloseRecording() runs; until then it grows as "<record>.part".
   std::string record;
+  /// A scheduled push: the base is pushed sideways and up by push_speed [m/s] at simulated
+  /// time push_at [s] (< 0: never), once; a robustness check (10000 m/s makes the
+  /// simulation blow up, and the service reset the robot).
+  double push_at = -1.0;
+  double push_speed = 1.0;
 };
 
 /// What one policy step produced besides the state.
 struct StepOutput {
   std::optional<linerides::StuntResult> result;  ///< a stunt ended (exactly once per accepted)
   std::optional<std::string> reset_reason;       ///< the robot was reset, and why
+  std::optional<double> pushed;                  ///< the scheduled push came, this size [m/s]
 };
 
 /// The robot, its policies and the stunt in progress. Not thread-safe: one thread owns it.
@@ -69,9 +75,6 @@ class Deployment {
   /// Ends the running stunt without finishing it (the service stops): its one result, with
   /// `reason` as the failure reason; nothing when no stunt runs.
   std::optional<linerides::StuntResult> AbortStunt(const std::string& reason);
-  /// Test aid: pushes the base by `speed` [m/s] sideways and up on the next step (a large
-  /// push makes the simulation blow up or the robot fall).
-  void InjectPush(double speed) { pending_push_ = speed; }
 
   /// Ends the recording (config.record): the episode in progress, the end line, the rename.
   /// Does nothing without one, or a second time.
@@ -110,7 +113,6 @@ class Deployment {
   double sim_time_ = 0.0;                // since construction, across resets [s]
   double dt_ = 0.02;
   std::uint32_t episode_ = 0;
-  double pending_push_ = 0.0;
   rl::EnvActor actor_;  // observation and action buffers
   std::unique_ptr<rl::RecordingWriter> recording_;  // config.record
   rl::EpisodeRecorder recorder_;

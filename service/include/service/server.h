@@ -22,8 +22,6 @@ struct ServerConfig {
   double time_scale = 1.0;         ///< simulated seconds per wall second (1: real time)
   bool fast = false;               ///< no pacing: as fast as the CPU allows (tests, batch use)
   double heartbeat_s = 1.0;        ///< wall time between heartbeat statuses [s]
-  double inject_push_at = -1.0;    ///< test aid: a large push at this sim time [s]; < 0 never
-  double inject_push_speed = 1e4;  ///< its size [m/s]
 };
 
 /// The DDS side of the service: a participant, readers of the two command topics, writers

@@ -64,6 +64,9 @@ struct CommandConfig {
   /// Share of the other speed resamplings drawn from [speed.min, 0) (backing up), the rest
   /// from [0, speed.max]; ours, 0 = the whole range at once, as the paper [-].
   double backward_share = 0.0;
+  /// Largest |yaw-rate command| while the speed command backs up (the drawn one is clipped
+  /// to it); ours, 0 = the yaw_rate range whatever the speed [rad/s].
+  double backward_yaw_rate = 0.0;
 };
 
 /// Reward weights. Per-step terms are multiplied by the policy step (as IsaacLab does);
