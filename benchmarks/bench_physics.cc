@@ -27,7 +27,6 @@ std::unique_ptr<umv::UmvSim> MakeRollingSim() {
   umv::InitialState init;
   init.speed = kSpeed;
   sim->Reset(init);
-  sim->SetRollConstraint(false);
   sim->SetAction(sim->NominalAction(kSpeed / sim->params().geometry.wheel_radius));
   return sim;
 }

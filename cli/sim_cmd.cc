@@ -82,12 +82,12 @@ bool DriveScenario(umv::UmvSim& sim, const SimOptions& o, TrajectoryLog& log, do
   return true;
 }
 
-// An open-loop boing hop while rolling, roll held by the test constraint.
+// An open-loop boing hop while rolling, roll held by umv::RollHolder.
 bool HopScenario(umv::UmvSim& sim, const SimOptions& o, TrajectoryLog& log, double& t) {
   umv::InitialState init;
   init.speed = o.speed;
   sim.Reset(init);
-  sim.SetRollConstraint(true);
+  const umv::RollHolder hold(sim);  // for the rest of the scenario
   const umv::HopScript hop;
   const double policy_dt = sim.params().sim.dt * sim.params().sim.decimation;
   const double z0 = sim.ReadSensors().base_position.z();
@@ -111,9 +111,8 @@ bool HopScenario(umv::UmvSim& sim, const SimOptions& o, TrajectoryLog& log, doub
     apex_clearance = std::max(apex_clearance, clearance);
     apex_rise = std::max(apex_rise, sim.ReadSensors().base_position.z() - z0);
   }
-  sim.SetRollConstraint(false);
   fmt::print("hop: apex wheel clearance {:.3f} m, base rise {:.3f} m, airborne over {:.2f} m "
-             "(started at x = {:.2f} m; roll held by the test constraint)\n",
+             "(started at x = {:.2f} m; roll held by umv::RollHolder)\n",
              apex_clearance, apex_rise, std::max(0.0, airborne_to - airborne_from), x0);
   return true;
 }

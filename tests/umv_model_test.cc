@@ -50,7 +50,7 @@ TEST(UmvModelTest, MassesAndKinematicsMatchTheParameters) {
 
 TEST(UmvModelTest, StandingWeightIsCarriedByTheTyres) {
   UmvSim sim(UmvParams{});
-  sim.SetRollConstraint(true);
+  const RollHolder hold(sim);
   for (int i = 0; i < 100; ++i) ASSERT_EQ(sim.PolicyStep(sim.NominalAction()), StepStatus::kOk);
   const double total = sim.front_wheel_state().normal_force + sim.rear_wheel_state().normal_force;
   EXPECT_NEAR(total, 26.0 * kG, 0.01 * 26.0 * kG);
@@ -61,7 +61,7 @@ TEST(UmvModelTest, StandingWeightIsCarriedByTheTyres) {
 
 TEST(UmvModelTest, RearWheelSpeedCommandSettlesWithinThreePercent) {
   UmvSim sim(UmvParams{});
-  sim.SetRollConstraint(true);  // test-only: holds roll, leaves pitch and yaw free
+  const RollHolder hold(sim);  // holds roll, leaves pitch and yaw free
   const double command = 1.5;
   double mean = 0.0;
   int n = 0;
@@ -140,7 +140,7 @@ TEST(UmvModelTest, LeanedBikeFallsLikeAnInvertedPendulum) {
 TEST(UmvModelTest, BoingJointsTrackAStepWithinLimits) {
   for (const Actuator joint : {kUpperBody, kLowerBody}) {
     UmvSim sim(UmvParams{});
-    sim.SetRollConstraint(true);
+    const RollHolder hold(sim);
     for (int i = 0; i < 50; ++i) ASSERT_EQ(sim.PolicyStep(sim.NominalAction()), StepStatus::kOk);
     const double start = sim.JointPosition(joint);
     Action action = sim.NominalAction();
@@ -170,7 +170,7 @@ TEST(UmvModelTest, BoingJointsTrackAStepWithinLimits) {
 
 TEST(UmvModelTest, ScriptedHopLiftsBothWheelsTwentyCentimetres) {
   UmvSim sim(UmvParams{});
-  sim.SetRollConstraint(true);
+  const RollHolder hold(sim);
   InitialState init;
   init.speed = 1.5;
   sim.Reset(init);
@@ -198,7 +198,7 @@ double RearLateralSlip(double mu_lateral) {
   UmvParams p;
   p.contact.rear_tyre.mu_lateral = mu_lateral;
   UmvSim sim(p);
-  sim.SetRollConstraint(true);
+  const RollHolder hold(sim);
   InitialState init;
   init.speed = 2.0;
   sim.Reset(init);
@@ -305,13 +305,13 @@ TEST(UmvModelTest, MirroredStartAndActionsGiveTheMirroredRide) {
 TEST(UmvModelTest, TwoThousandStepsAreBitIdentical) {
   constexpr int kSteps = 2000;
   UmvSim a(UmvParams{});
-  a.SetRollConstraint(true);
+  const RollHolder hold_a(a);
   const UmvState start = a.Snapshot();
   const UmvState first = RunScripted(a, kSteps);
 
   // twice in a row, on a second freshly built world
   UmvSim b(UmvParams{});
-  b.SetRollConstraint(true);
+  const RollHolder hold_b(b);
   EXPECT_EQ(b.Snapshot(), start);  // fresh build == the state the reset path writes
   EXPECT_EQ(RunScripted(b, kSteps), first);
 
@@ -326,12 +326,12 @@ TEST(UmvModelTest, TwoThousandStepsAreBitIdentical) {
   UmvState t1, t2;
   std::thread th1([&] {
     UmvSim s(UmvParams{});
-    s.SetRollConstraint(true);
+    const RollHolder hold_s(s);
     t1 = RunScripted(s, kSteps);
   });
   std::thread th2([&] {
     UmvSim s(UmvParams{});
-    s.SetRollConstraint(true);
+    const RollHolder hold_s(s);
     t2 = RunScripted(s, kSteps);
   });
   th1.join();
@@ -420,7 +420,7 @@ TEST(UmvModelTest, RandomizationScalesMassAndMotorStrength) {
   r.motor_strength = 0.5;
   sim.SetRandomization(r);
   EXPECT_NEAR(sim.world().TotalMass(), 1.1 * 26.0, 1e-9);
-  sim.SetRollConstraint(true);
+  const RollHolder hold(sim);
   Action a = sim.NominalAction();
   a[kLowerBody] = sim.params().actuators.lower_body.upper_limit;
   double peak = 0.0;

@@ -28,4 +28,24 @@ Action BalanceController::Act(const UmvSim& sim) const {
   return a;
 }
 
+RollHolder::RollHolder(UmvSim& sim)
+    : sim_(sim), motor_(sim.world().AddAngularMotor(sim.bodies().frame)) {
+  const engine::BodyId frame = sim.bodies().frame;
+  const engine::JointId motor = motor_;
+  sim_.SetRig([frame, motor](engine::World& w) {
+    const engine::Mat3 R = w.rotation(frame);
+    Vec3 heading = R.col(0);
+    heading.z() = 0.0;
+    if (heading.norm() > 1e-6) {
+      const double roll = std::asin(std::clamp(R.col(1).z(), -1.0, 1.0));
+      w.SetAngularMotor(motor, heading, -roll / 0.02, 5000.0);
+    }
+  });
+}
+
+RollHolder::~RollHolder() {
+  sim_.SetRig({});
+  sim_.world().DisableAngularMotor(motor_);  // the motor stays in the world, without force
+}
+
 }  // namespace umv

@@ -48,9 +48,13 @@ UmvSim::UmvSim(const UmvParams& params) : params_(params) {
   Build();
 }
 
+struct UmvSim::Layout {
+  engine::MaterialId front_tyre, rear_tyre, body;
+  Vec3 rear_axle, front_axle;
+  Vec3 frame_size, fork_size, lower_size, upper_size;
+};
+
 void UmvSim::Build() {
-  const auto& g = params_.geometry;
-  const auto& m = params_.mass;
   engine::WorldConfig wc;
   wc.dt = params_.sim.dt;
   wc.contact_surface_layer = params_.contact.surface_layer;
@@ -61,23 +65,37 @@ void UmvSim::Build() {
   auto& w = *world_;
 
   // materials
-  const auto front_tyre = w.AddMaterial("front_tyre");
-  const auto rear_tyre = w.AddMaterial("rear_tyre");
-  const auto body = w.AddMaterial("body");
-  w.SetContactMaterial(front_tyre, engine::World::kGroundMaterial, params_.contact.front_tyre);
-  w.SetContactMaterial(rear_tyre, engine::World::kGroundMaterial, params_.contact.rear_tyre);
-  w.SetContactMaterial(body, engine::World::kGroundMaterial, params_.contact.body);
+  Layout materials;
+  materials.front_tyre = w.AddMaterial("front_tyre");
+  materials.rear_tyre = w.AddMaterial("rear_tyre");
+  materials.body = w.AddMaterial("body");
+  w.SetContactMaterial(materials.front_tyre, engine::World::kGroundMaterial,
+                       params_.contact.front_tyre);
+  w.SetContactMaterial(materials.rear_tyre, engine::World::kGroundMaterial,
+                       params_.contact.rear_tyre);
+  w.SetContactMaterial(materials.body, engine::World::kGroundMaterial, params_.contact.body);
 
+  const Layout l = ReferenceLayout(materials);
+  AddBodies(l);
+  AddJoints(l);
+  // one pass through the reset path so that a fresh world and a reset one share bits
+  Reset();
+}
+
+UmvSim::Layout UmvSim::ReferenceLayout(const Layout& materials) {
+  const auto& g = params_.geometry;
+  const auto& m = params_.mass;
+  Layout l = materials;
   // key points of the reference pose (model frame: x forward, z up, ground midpoint)
   const double R = g.wheel_radius;
-  const Vec3 rear_axle(-0.5 * g.wheelbase, 0, R);
-  const Vec3 front_axle(0.5 * g.wheelbase, 0, R);
+  l.rear_axle = Vec3(-0.5 * g.wheelbase, 0, R);
+  l.front_axle = Vec3(0.5 * g.wheelbase, 0, R);
   const double rake = g.steering_rake_deg * kDegToRad;
   steer_axis_ = Vec3(-std::sin(rake), 0, std::cos(rake));
   const Vec3 steer_ground(0.5 * g.wheelbase + g.trail, 0, 0);
   steer_point_ = steer_ground + (g.head_height / std::cos(rake)) * steer_axis_;  // head
   // the front axle sits on the fork; the fork runs from it to the head
-  const Vec3 fork_span = steer_point_ - front_axle;
+  const Vec3 fork_span = steer_point_ - l.front_axle;
   const double fold = g.boing_fold_angle_deg * kDegToRad;
   boing_pivot_ = Vec3(g.boing_pivot_x, 0, g.boing_pivot_height);
   const Vec3 lower_dir(-std::cos(fold), 0, std::sin(fold));  // backward and up
@@ -85,31 +103,37 @@ void UmvSim::Build() {
   const Vec3 upper_dir(std::cos(fold), 0, std::sin(fold));   // forward and up
 
   // frame: a box from the rear axle to the head
-  const double frame_len = steer_point_.x() - rear_axle.x();
-  const Vec3 frame_size(frame_len, g.frame_width, g.frame_thickness);
-  ref_[kFrame] = {Vec3(rear_axle.x() + 0.5 * frame_len, 0, g.frame_height), Quat::Identity()};
-  nominal_mass_[kFrame] = engine::BoxMass(m.frame, frame_size);
+  const double frame_len = steer_point_.x() - l.rear_axle.x();
+  l.frame_size = Vec3(frame_len, g.frame_width, g.frame_thickness);
+  ref_[kFrame] = {Vec3(l.rear_axle.x() + 0.5 * frame_len, 0, g.frame_height), Quat::Identity()};
+  nominal_mass_[kFrame] = engine::BoxMass(m.frame, l.frame_size);
   // fork: a bar along the steering axis
-  const Vec3 fork_size(0.04, 0.10, fork_span.norm());
-  ref_[kForkBody] = {front_axle + 0.5 * fork_span,
+  l.fork_size = Vec3(0.04, 0.10, fork_span.norm());
+  ref_[kForkBody] = {l.front_axle + 0.5 * fork_span,
                      Quat::FromTwoVectors(Vec3::UnitZ(), fork_span.normalized())};
-  nominal_mass_[kForkBody] = engine::BoxMass(m.fork, fork_size);
+  nominal_mass_[kForkBody] = engine::BoxMass(m.fork, l.fork_size);
   // wheels: axle along y
-  ref_[kFrontWheel] = {front_axle, Quat::Identity()};
-  ref_[kRearWheelBody] = {rear_axle, Quat::Identity()};
+  ref_[kFrontWheel] = {l.front_axle, Quat::Identity()};
+  ref_[kRearWheelBody] = {l.rear_axle, Quat::Identity()};
   nominal_mass_[kFrontWheel] = engine::CylinderMass(m.front_wheel, R, g.wheel_width, 1);
   nominal_mass_[kRearWheelBody] = engine::CylinderMass(m.rear_wheel, R, g.wheel_width, 1);
   // boing: lower link from the pivot backward-up, upper link forward-up with its mass
   // concentrated in the battery box at upper_link_com_offset
-  const Vec3 lower_size(g.lower_link_length, 0.06, 0.06);
+  l.lower_size = Vec3(g.lower_link_length, 0.06, 0.06);
   ref_[kBoingLower] = {boing_pivot_ + 0.5 * g.lower_link_length * lower_dir,
                        Quat::FromTwoVectors(Vec3::UnitX(), lower_dir)};
-  nominal_mass_[kBoingLower] = engine::BoxMass(m.boing_lower, lower_size);
-  const Vec3 upper_size(g.upper_box_length, g.upper_box_width, g.upper_box_height);
+  nominal_mass_[kBoingLower] = engine::BoxMass(m.boing_lower, l.lower_size);
+  l.upper_size = Vec3(g.upper_box_length, g.upper_box_width, g.upper_box_height);
   ref_[kBoingUpper] = {upper_pivot_ + g.upper_link_com_offset * upper_dir,
                        Quat::FromTwoVectors(Vec3::UnitX(), upper_dir)};
-  nominal_mass_[kBoingUpper] = engine::BoxMass(m.boing_upper, upper_size);
+  nominal_mass_[kBoingUpper] = engine::BoxMass(m.boing_upper, l.upper_size);
+  return l;
+}
 
+void UmvSim::AddBodies(const Layout& l) {
+  const auto& g = params_.geometry;
+  const double R = g.wheel_radius;
+  auto& w = *world_;
   auto add = [&](const char* name, Slot s) {
     return w.AddBody(name, nominal_mass_[s], ref_[s].position, ref_[s].orientation);
   };
@@ -122,24 +146,27 @@ void UmvSim::Build() {
 
   // collision: boxes for the frame, fork and boing; torus tyres for the wheels
   const Quat I = Quat::Identity();
-  w.AddBox(bodies_.frame, frame_size, Vec3::Zero(), I, body);
-  w.AddBox(bodies_.fork, fork_size, Vec3::Zero(), I, body);
-  w.AddBox(bodies_.boing_lower, lower_size, Vec3::Zero(), I, body);
-  w.AddBox(bodies_.boing_upper, upper_size, Vec3::Zero(), I, body);
+  w.AddBox(bodies_.frame, l.frame_size, Vec3::Zero(), I, l.body);
+  w.AddBox(bodies_.fork, l.fork_size, Vec3::Zero(), I, l.body);
+  w.AddBox(bodies_.boing_lower, l.lower_size, Vec3::Zero(), I, l.body);
+  w.AddBox(bodies_.boing_upper, l.upper_size, Vec3::Zero(), I, l.body);
   const double ring = R - g.tyre_tube_radius;
   front_wheel_ = w.AddWheel(bodies_.front_wheel, Vec3::UnitY(), ring, g.tyre_tube_radius,
-                            front_tyre);
+                            l.front_tyre);
   rear_wheel_ = w.AddWheel(bodies_.rear_wheel, Vec3::UnitY(), ring, g.tyre_tube_radius,
-                           rear_tyre);
+                           l.rear_tyre);
   using Kind = BodyShape::Kind;
   const Vec3 wheel_size(R, g.wheel_width, g.tyre_tube_radius);
-  shapes_ = {BodyShape{"frame", bodies_.frame, Kind::kBox, frame_size},
-             BodyShape{"fork", bodies_.fork, Kind::kBox, fork_size},
+  shapes_ = {BodyShape{"frame", bodies_.frame, Kind::kBox, l.frame_size},
+             BodyShape{"fork", bodies_.fork, Kind::kBox, l.fork_size},
              BodyShape{"front_wheel", bodies_.front_wheel, Kind::kWheel, wheel_size},
              BodyShape{"rear_wheel", bodies_.rear_wheel, Kind::kWheel, wheel_size},
-             BodyShape{"boing_lower", bodies_.boing_lower, Kind::kBox, lower_size},
-             BodyShape{"boing_upper", bodies_.boing_upper, Kind::kBox, upper_size}};
+             BodyShape{"boing_lower", bodies_.boing_lower, Kind::kBox, l.lower_size},
+             BodyShape{"boing_upper", bodies_.boing_upper, Kind::kBox, l.upper_size}};
+}
 
+void UmvSim::AddJoints(const Layout& l) {
+  auto& w = *world_;
   // joints (angle = child relative to parent); signs: + extends the boing, + steers
   // left, + rolls forward
   const auto& a = params_.actuators;
@@ -148,16 +175,11 @@ void UmvSim::Build() {
   joints_[kLowerBody] = w.AddHinge(bodies_.boing_lower, bodies_.frame, boing_pivot_,
                                    Vec3::UnitY());
   joints_[kFork] = w.AddHinge(bodies_.fork, bodies_.frame, steer_point_, steer_axis_);
-  joints_[kRearWheel] = w.AddHinge(bodies_.rear_wheel, bodies_.frame, rear_axle, Vec3::UnitY());
-  front_wheel_joint_ = w.AddHinge(bodies_.front_wheel, bodies_.fork, front_axle, Vec3::UnitY());
+  joints_[kRearWheel] = w.AddHinge(bodies_.rear_wheel, bodies_.frame, l.rear_axle, Vec3::UnitY());
+  front_wheel_joint_ = w.AddHinge(bodies_.front_wheel, bodies_.fork, l.front_axle, Vec3::UnitY());
   w.SetHingeLimits(joints_[kUpperBody], a.upper_body.lower_limit, a.upper_body.upper_limit);
   w.SetHingeLimits(joints_[kLowerBody], a.lower_body.lower_limit, a.lower_body.upper_limit);
   w.SetHingeLimits(joints_[kFork], a.fork.lower_limit, a.fork.upper_limit);
-
-  roll_holder_ = w.AddAngularMotor(bodies_.frame);
-
-  // one pass through the reset path so that a fresh world and a reset one share bits
-  Reset();
 }
 
 std::pair<double, double> UmvSim::BoingAngles(const InitialState& init) const {
@@ -269,16 +291,7 @@ void UmvSim::ApplyActuators() {
                   std::clamp(state_applied_[kRearWheel], -rw.speed_limit, rw.speed_limit),
                   rw.torque_limit * strength, 1.0 / (rw.kd * gain));
 
-  if (roll_constraint_) {
-    // hold roll at 0 about the frame's ground-projected heading
-    const engine::Mat3 R = w.rotation(bodies_.frame);
-    Vec3 heading = R.col(0);
-    heading.z() = 0.0;
-    if (heading.norm() > 1e-6) {
-      const double roll = std::asin(std::clamp(R.col(1).z(), -1.0, 1.0));
-      w.SetAngularMotor(roll_holder_, heading, -roll / 0.02, 5000.0);
-    }
-  }
+  if (rig_) rig_(w);
 }
 
 StepStatus UmvSim::PhysicsStep() {
@@ -365,11 +378,6 @@ void UmvSim::Restore(const UmvState& state) {
   pending_ = state.pending;
   state_applied_ = state.applied;
   hold_ = state.hold;
-}
-
-void UmvSim::SetRollConstraint(bool on) {
-  roll_constraint_ = on;
-  if (!on) world_->DisableAngularMotor(roll_holder_);
 }
 
 }  // namespace umv

@@ -32,4 +32,19 @@ struct BalanceController {
   Action Act(const UmvSim& sim) const;
 };
 
+/// Holds the frame's roll at 0 with an angular motor about its ground-projected heading,
+/// leaving pitch and yaw free, for as long as it lives (a UmvSim rig): the foundation
+/// scenarios of umv sim and the model tests ride and hop without a balance controller so.
+class RollHolder {
+ public:
+  explicit RollHolder(UmvSim& sim);
+  ~RollHolder();
+  RollHolder(const RollHolder&) = delete;
+  RollHolder& operator=(const RollHolder&) = delete;
+
+ private:
+  UmvSim& sim_;
+  engine::JointId motor_;
+};
+
 }  // namespace umv

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <limits>
 #include <memory>
 
@@ -142,9 +143,10 @@ class UmvSim {
   UmvState Snapshot() const;
   void Restore(const UmvState& state);
 
-  /// Test-only: holds the frame's roll at 0 with an angular motor about the heading,
-  /// leaving pitch and yaw free (the "roll constraint" of the foundation tests).
-  void SetRollConstraint(bool on);
+  /// A rig outside the robot that acts on its world before every physics step, after the
+  /// actuators (umv::RollHolder in umv_model/scripted.h); an empty one removes it. The
+  /// robot as trained and served has none.
+  void SetRig(std::function<void(engine::World&)> rig) { rig_ = std::move(rig); }
 
   engine::World& world() { return *world_; }
   const engine::World& world() const { return *world_; }
@@ -156,7 +158,11 @@ class UmvSim {
   engine::JointId front_wheel_joint() const { return front_wheel_joint_; }
 
  private:
+  struct Layout;  // the reference pose's key points, the bodies' sizes, the materials
   void Build();
+  Layout ReferenceLayout(const Layout& materials);  // also sets ref_ and nominal_mass_
+  void AddBodies(const Layout& l);                  // bodies, collision, wheels, shapes
+  void AddJoints(const Layout& l);
   engine::WorldState PoseState(const InitialState& init) const;
   /// upper-body and lower-body angles of `init`, the nominal ones where it gives NaN
   std::pair<double, double> BoingAngles(const InitialState& init) const;
@@ -169,8 +175,7 @@ class UmvSim {
   std::array<engine::JointId, kNumActuators> joints_{};
   engine::JointId front_wheel_joint_;
   engine::WheelId front_wheel_, rear_wheel_;
-  engine::JointId roll_holder_;
-  bool roll_constraint_ = false;
+  std::function<void(engine::World&)> rig_;
 
   // reference (all joint angles 0) poses of the bodies in the model frame
   struct RefPose {
