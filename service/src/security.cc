@@ -129,9 +129,8 @@ void WriteText(const fs::path& path, const std::string& text) {
   if (!out.flush()) throw common::ConfigError(path.string() + ": cannot write");
 }
 
-}  // namespace
-
-void InitSecurity(const SecurityInit& init, const std::function<void(const std::string&)>& say) {
+// the service's identity and the named ones, each checked and named once
+std::vector<std::string> IdentityNames(const SecurityInit& init) {
   std::vector<std::string> names{kServiceIdentity};
   for (const auto* list : {&init.clients, &init.observers})
     for (const std::string& n : *list) {
@@ -143,6 +142,52 @@ void InitSecurity(const SecurityInit& init, const std::function<void(const std::
     }
   if (init.clients.empty() && init.observers.empty())
     throw common::ConfigError("umv security init: give at least one --clients NAME (or --observers NAME)");
+  return names;
+}
+
+// each identity's key and CA-signed certificate in tmp; returns their permission grants
+std::string MakeIdentities(const SecurityInit& init, const std::vector<std::string>& names,
+                           const fs::path& tmp, const std::string& ca_key,
+                           const std::string& ca_crt) {
+  const std::string days = std::to_string(init.days);
+  std::string grants;
+  for (const std::string& n : names) {
+    const std::string key = (tmp / (n + ".key")).string(), csr = (tmp / (n + ".csr")).string(),
+                      crt = (tmp / (n + ".crt")).string();
+    Openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", key}, "make the key of " + n);
+    Openssl({"req", "-new", "-key", key, "-subj", Subject(n), "-out", csr}, "make the request of " + n);
+    Openssl({"x509", "-req", "-in", csr, "-CA", ca_crt, "-CAkey", ca_key, "-CAcreateserial", "-days", days,
+             "-sha256", "-out", crt},
+            "sign the certificate of " + n);
+    fs::remove(csr);
+    const bool is_service = n == kServiceIdentity;
+    const bool observer = std::find(init.observers.begin(), init.observers.end(), n) != init.observers.end();
+    const std::vector<const char*> outputs{kStateTopic, kResultTopic, kStatusTopic};
+    const std::vector<const char*> commands{kDriveTopic, kStuntTopic};
+    grants += is_service ? Grant(n, Rfc2253Subject(crt), outputs, commands)
+              : observer ? Grant(n, Rfc2253Subject(crt), {}, outputs)
+                         : Grant(n, Rfc2253Subject(crt), commands, outputs);
+  }
+  return grants;
+}
+
+// what tmp holds moves into dir: keys 0600, the rest readable by all
+void MoveIntoPlace(const fs::path& tmp, const fs::path& dir) {
+  std::vector<fs::path> made;
+  for (const auto& e : fs::directory_iterator(tmp)) made.push_back(e.path());
+  for (const fs::path& f : made) {
+    const bool secret = f.extension() == ".key";
+    fs::permissions(f, secret ? fs::perms::owner_read | fs::perms::owner_write
+                                     : fs::perms::owner_read | fs::perms::owner_write |
+                                           fs::perms::group_read | fs::perms::others_read);
+    fs::rename(f, dir / f.filename());
+  }
+}
+
+}  // namespace
+
+void InitSecurity(const SecurityInit& init, const std::function<void(const std::string&)>& say) {
+  const std::vector<std::string> names = IdentityNames(init);
   const fs::path dir = fs::absolute(init.dir);
   fs::create_directories(dir);
   if (!init.force) {
@@ -166,24 +211,7 @@ void InitSecurity(const SecurityInit& init, const std::function<void(const std::
     Openssl({"req", "-x509", "-new", "-key", ca_key, "-sha256", "-days", days, "-subj",
              "/O=LineRides-CPU/CN=LineRides-CPU CA", "-out", ca_crt},
             "make the CA certificate");
-    std::string grants;
-    for (const std::string& n : names) {
-      const std::string key = (tmp / (n + ".key")).string(), csr = (tmp / (n + ".csr")).string(),
-                        crt = (tmp / (n + ".crt")).string();
-      Openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", key}, "make the key of " + n);
-      Openssl({"req", "-new", "-key", key, "-subj", Subject(n), "-out", csr}, "make the request of " + n);
-      Openssl({"x509", "-req", "-in", csr, "-CA", ca_crt, "-CAkey", ca_key, "-CAcreateserial", "-days", days,
-               "-sha256", "-out", crt},
-              "sign the certificate of " + n);
-      fs::remove(csr);
-      const bool is_service = n == kServiceIdentity;
-      const bool observer = std::find(init.observers.begin(), init.observers.end(), n) != init.observers.end();
-      const std::vector<const char*> outputs{kStateTopic, kResultTopic, kStatusTopic};
-      const std::vector<const char*> commands{kDriveTopic, kStuntTopic};
-      grants += is_service ? Grant(n, Rfc2253Subject(crt), outputs, commands)
-                : observer ? Grant(n, Rfc2253Subject(crt), {}, outputs)
-                           : Grant(n, Rfc2253Subject(crt), commands, outputs);
-    }
+    const std::string grants = MakeIdentities(init, names, tmp, ca_key, ca_crt);
     WriteText(tmp / "governance.xml", kGovernanceXml);
     WriteText(tmp / "permissions.xml",
               "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- LineRides-CPU service: the service "
@@ -197,15 +225,7 @@ void InitSecurity(const SecurityInit& init, const std::function<void(const std::
                (tmp / (std::string(doc) + ".p7s")).string(), "-signer", ca_crt, "-inkey", ca_key},
               std::string("sign the ") + doc);
     ::umask(old_umask);
-    std::vector<fs::path> made;
-    for (const auto& e : fs::directory_iterator(tmp)) made.push_back(e.path());
-    for (const fs::path& f : made) {
-      const bool secret = f.extension() == ".key";
-      fs::permissions(f, secret ? fs::perms::owner_read | fs::perms::owner_write
-                                       : fs::perms::owner_read | fs::perms::owner_write |
-                                             fs::perms::group_read | fs::perms::others_read);
-      fs::rename(f, dir / f.filename());
-    }
+    MoveIntoPlace(tmp, dir);
     fs::remove_all(tmp);
   } catch (...) {
     ::umask(old_umask);

@@ -49,6 +49,37 @@ void AddMetadata(onnx::ModelProto& model, const std::string& key, const std::str
   entry->set_value(value);
 }
 
+// one layer's Gemm (input x, initializers prefix.weight and .bias) and, unless it is the
+// last, its ELU; returns the layer's output name ("actions" for the last)
+std::string AddLayerNodes(onnx::GraphProto& graph, const std::string& prefix, std::string x,
+                          bool last) {
+  onnx::NodeProto* gemm = graph.add_node();
+  gemm->set_op_type("Gemm");
+  gemm->set_name(prefix + ".gemm");
+  gemm->add_input(x);
+  gemm->add_input(prefix + ".weight");
+  gemm->add_input(prefix + ".bias");
+  x = last ? "actions" : prefix + ".linear";
+  gemm->add_output(x);
+  onnx::AttributeProto* trans_b = gemm->add_attribute();
+  trans_b->set_name("transB");
+  trans_b->set_type(onnx::AttributeProto::INT);
+  trans_b->set_i(1);
+  if (last) return x;
+
+  onnx::NodeProto* elu = graph.add_node();
+  elu->set_op_type("Elu");
+  elu->set_name(prefix + ".elu");
+  elu->add_input(x);
+  x = prefix + ".elu";
+  elu->add_output(x);
+  onnx::AttributeProto* alpha = elu->add_attribute();
+  alpha->set_name("alpha");
+  alpha->set_type(onnx::AttributeProto::FLOAT);
+  alpha->set_f(1.0f);
+  return x;
+}
+
 }  // namespace
 
 void ExportOnnx(const Policy& policy, const std::string& path) {
@@ -96,30 +127,7 @@ void ExportOnnx(const Policy& policy, const std::string& path) {
     AddInitializer(*graph, prefix + ".bias", b.cast<float>(), true);
 
     const bool last = l + 1 == actor.num_layers();
-    onnx::NodeProto* gemm = graph->add_node();
-    gemm->set_op_type("Gemm");
-    gemm->set_name(prefix + ".gemm");
-    gemm->add_input(x);
-    gemm->add_input(prefix + ".weight");
-    gemm->add_input(prefix + ".bias");
-    x = last ? "actions" : prefix + ".linear";
-    gemm->add_output(x);
-    onnx::AttributeProto* trans_b = gemm->add_attribute();
-    trans_b->set_name("transB");
-    trans_b->set_type(onnx::AttributeProto::INT);
-    trans_b->set_i(1);
-    if (last) break;
-
-    onnx::NodeProto* elu = graph->add_node();
-    elu->set_op_type("Elu");
-    elu->set_name(prefix + ".elu");
-    elu->add_input(x);
-    x = prefix + ".elu";
-    elu->add_output(x);
-    onnx::AttributeProto* alpha = elu->add_attribute();
-    alpha->set_name("alpha");
-    alpha->set_type(onnx::AttributeProto::FLOAT);
-    alpha->set_f(1.0f);
+    x = AddLayerNodes(*graph, prefix, x, last);
   }
 
   // the official checker, before anything is written

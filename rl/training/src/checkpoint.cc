@@ -273,70 +273,79 @@ void OnPolicyRunner::ReadCheckpoint(const std::string& path, bool networks_only)
     p.GetString();
     const int iteration = p.Get<int>();
     const std::int64_t env_steps = p.Get<std::int64_t>();
-    ActorCritic& m = ppo_->model();
-    StoredNet actor, critic;
-    actor.params = p.GetVector<float>();
-    critic.params = p.GetVector<float>();
-    SetParams(GetFinite(p, path, "the checkpoint's action std"),
-              std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
-              "the checkpoint's action std");
-    GetStats(p, actor, path, "the checkpoint's actor");
-    GetStats(p, critic, path, "the checkpoint's critic");
-    // --init-from a run without the heading observation into one with it: the heading's
-    // inputs start with zero weights, so the networks start as the checkpoint's
-    constexpr int kHeadingInputs = Obs::Size(true, false) - Obs::Size(false, false);
-    if (networks_only && config_.task.observations.heading &&
-        static_cast<int>(actor.mean.size()) + kHeadingInputs == m.num_obs()) {
-      InsertInputs(actor, m.actor, Obs::kHeading, kHeadingInputs);
-      InsertInputs(critic, m.critic, Obs::kHeading, kHeadingInputs);
-    }
-    SetParams(actor.params, m.actor.params(), "the checkpoint's actor");
-    SetStats(actor, m.actor_normalizer, "the checkpoint's actor");
-    SetParams(critic.params, m.critic.params(), "the checkpoint's critic");
-    SetStats(critic, m.critic_normalizer, "the checkpoint's critic");
-    if (networks_only) {
-      // a new run: optimizer, schedule, curriculum and environments start afresh. An
-      // observation the other run never varied (x_stunt of a driving-only run) starts at unit
-      // variance, not at 1/eps. (Capping the normalizers' counts to let them adapt faster
-      // broke a trained LargeHop policy: the first rollout, all environments fresh from reset
-      // in driving mode, then dominates the statistics.)
-      for (Normalizer* n : {&m.actor_normalizer, &m.critic_normalizer}) {
-        const Eigen::VectorXd var = (n->var().array() < 1e-12).select(1.0, n->var());
-        n->Set(n->mean(), var, n->count());
-      }
-      return;
-    }
+    ReadNetworks(p, path, networks_only);
+    if (networks_only) return;
     iteration_ = iteration;
     env_steps_ = env_steps;
-    GetAdam(p, ppo_->actor_optimizer());
-    GetAdam(p, ppo_->critic_optimizer());
-    GetAdam(p, ppo_->std_optimizer());
-    ppo_->set_learning_rate(p.Get<double>());
-    ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
-    level_ = p.Get<double>();
-    window_triggered_ = p.Get<int>();
-    window_succeeded_ = p.Get<int>();
-    if (p.Get<bool>() != (critic_ != nullptr))
-      throw std::invalid_argument("the checkpoint's task.method differs from this run's");
-    if (critic_) {
-      SetParams(GetFinite(p, path, "the checkpoint's Wasserstein critic"),
-                critic_->mlp().params(), "the checkpoint's Wasserstein critic");
-      GetAdam(p, critic_adam_);
-      GetNormalizer(p, style_normalizer_, path, "the checkpoint's Wasserstein critic");
-      critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
-      BuildReference();
-    }
-    // data-parallel: the checkpoint holds rank 0's environments; the other ranks keep theirs
-    // fresh from reset
-    if (comm_.rank() == 0) {
-      envs_->LoadState(p);
-      CheckAllRead(p, payload.size(), path);
-    }
+    ReadTrainingState(p, path, payload.size());
     last_checkpoint_ = iteration_;
   } catch (const TruncatedError&) {
     throw common::ConfigError(path + ": truncated: the checkpoint ends early");
   } catch (const std::invalid_argument& e) {
     throw common::ConfigError(path + ": does not fit this configuration: " + e.what());
+  }
+}
+
+void OnPolicyRunner::ReadNetworks(BinaryReader& p, const std::string& path, bool networks_only) {
+  ActorCritic& m = ppo_->model();
+  StoredNet actor, critic;
+  actor.params = p.GetVector<float>();
+  critic.params = p.GetVector<float>();
+  SetParams(GetFinite(p, path, "the checkpoint's action std"),
+            std::span<float>(m.log_std.data(), static_cast<std::size_t>(m.log_std.size())),
+            "the checkpoint's action std");
+  GetStats(p, actor, path, "the checkpoint's actor");
+  GetStats(p, critic, path, "the checkpoint's critic");
+  // --init-from a run without the heading observation into one with it: the heading's
+  // inputs start with zero weights, so the networks start as the checkpoint's
+  constexpr int kHeadingInputs = Obs::Size(true, false) - Obs::Size(false, false);
+  if (networks_only && config_.task.observations.heading &&
+      static_cast<int>(actor.mean.size()) + kHeadingInputs == m.num_obs()) {
+    InsertInputs(actor, m.actor, Obs::kHeading, kHeadingInputs);
+    InsertInputs(critic, m.critic, Obs::kHeading, kHeadingInputs);
+  }
+  SetParams(actor.params, m.actor.params(), "the checkpoint's actor");
+  SetStats(actor, m.actor_normalizer, "the checkpoint's actor");
+  SetParams(critic.params, m.critic.params(), "the checkpoint's critic");
+  SetStats(critic, m.critic_normalizer, "the checkpoint's critic");
+  if (networks_only) {
+    // a new run: optimizer, schedule, curriculum and environments start afresh. An
+    // observation the other run never varied (x_stunt of a driving-only run) starts at unit
+    // variance, not at 1/eps. (Capping the normalizers' counts to let them adapt faster
+    // broke a trained LargeHop policy: the first rollout, all environments fresh from reset
+    // in driving mode, then dominates the statistics.)
+    for (Normalizer* n : {&m.actor_normalizer, &m.critic_normalizer}) {
+      const Eigen::VectorXd var = (n->var().array() < 1e-12).select(1.0, n->var());
+      n->Set(n->mean(), var, n->count());
+    }
+  }
+}
+
+void OnPolicyRunner::ReadTrainingState(BinaryReader& p, const std::string& path,
+                                       std::size_t payload_size) {
+  GetAdam(p, ppo_->actor_optimizer());
+  GetAdam(p, ppo_->critic_optimizer());
+  GetAdam(p, ppo_->std_optimizer());
+  ppo_->set_learning_rate(p.Get<double>());
+  ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
+  level_ = p.Get<double>();
+  window_triggered_ = p.Get<int>();
+  window_succeeded_ = p.Get<int>();
+  if (p.Get<bool>() != (critic_ != nullptr))
+    throw std::invalid_argument("the checkpoint's task.method differs from this run's");
+  if (critic_) {
+    SetParams(GetFinite(p, path, "the checkpoint's Wasserstein critic"),
+              critic_->mlp().params(), "the checkpoint's Wasserstein critic");
+    GetAdam(p, critic_adam_);
+    GetNormalizer(p, style_normalizer_, path, "the checkpoint's Wasserstein critic");
+    critic_rng_.set_state(p.Get<std::array<std::uint64_t, 4>>());
+    BuildReference();
+  }
+  // data-parallel: the checkpoint holds rank 0's environments; the other ranks keep theirs
+  // fresh from reset
+  if (comm_.rank() == 0) {
+    envs_->LoadState(p);
+    CheckAllRead(p, payload_size, path);
   }
 }
 

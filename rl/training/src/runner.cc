@@ -32,6 +32,55 @@ void CheckEnvironmentsFit(int num_envs, int steps_per_env) {
                           });
 }
 
+// a finished episode into the iteration's sums
+void AddEpisode(const EpisodeStats& e, IterationLog& log, int& driving_steps) {
+  ++log.episodes;
+  log.mean_return += e.total_return;
+  log.mean_length += e.length;
+  log.stunts_triggered += e.stunts_triggered;
+  log.stunts_succeeded += e.stunts_succeeded;
+  log.falls += e.falls;
+  driving_steps += e.driving_steps;
+  log.speed_error += e.speed_error_sum;
+  log.yaw_rate_error += e.yaw_rate_error_sum;
+  for (std::size_t k = 0; k < e.term_sums.size(); ++k) log.mean_terms[k] += e.term_sums[k];
+}
+
+// data-parallel: every rank's sums become the job's
+void SumOverRanks(const Communicator& comm, IterationLog& log, int& driving_steps) {
+  std::vector<double> sums{static_cast<double>(log.episodes), log.mean_return, log.mean_length,
+                           static_cast<double>(log.stunts_triggered),
+                           static_cast<double>(log.stunts_succeeded), static_cast<double>(log.falls),
+                           static_cast<double>(driving_steps), log.speed_error, log.yaw_rate_error};
+  sums.insert(sums.end(), log.mean_terms.begin(), log.mean_terms.end());
+  comm.Sum(sums);
+  driving_steps = static_cast<int>(sums[6]);
+  log.speed_error = sums[7];
+  log.yaw_rate_error = sums[8];
+  log.episodes = static_cast<int>(sums[0]);
+  log.mean_return = sums[1];
+  log.mean_length = sums[2];
+  log.stunts_triggered = static_cast<int>(sums[3]);
+  log.stunts_succeeded = static_cast<int>(sums[4]);
+  log.falls = static_cast<int>(sums[5]);
+  std::copy(sums.begin() + 9, sums.end(), log.mean_terms.begin());
+}
+
+// sums to means: per episode, per driving step, per triggered stunt
+void FinishMeans(int driving_steps, IterationLog& log) {
+  if (log.episodes > 0) {
+    log.mean_return /= log.episodes;
+    log.mean_length /= log.episodes;
+    for (double& t : log.mean_terms) t /= log.episodes;
+  }
+  if (driving_steps > 0) {
+    log.speed_error /= driving_steps;
+    log.yaw_rate_error /= driving_steps;
+  }
+  log.stunt_success_rate =
+      log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
+}
+
 }  // namespace
 
 OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stunt_file,
@@ -164,18 +213,7 @@ IterationLog OnPolicyRunner::RunIteration() {
     envs_->Step(actions_);
     ppo_->ProcessEnvStep(critic_ ? AddStyleReward(style_sum, style_steps) : envs_->rewards(),
                          envs_->dones(), envs_->time_outs());
-    for (const EpisodeStats& e : envs_->finished()) {
-      ++log.episodes;
-      log.mean_return += e.total_return;
-      log.mean_length += e.length;
-      log.stunts_triggered += e.stunts_triggered;
-      log.stunts_succeeded += e.stunts_succeeded;
-      log.falls += e.falls;
-      driving_steps += e.driving_steps;
-      log.speed_error += e.speed_error_sum;
-      log.yaw_rate_error += e.yaw_rate_error_sum;
-      for (std::size_t k = 0; k < e.term_sums.size(); ++k) log.mean_terms[k] += e.term_sums[k];
-    }
+    for (const EpisodeStats& e : envs_->finished()) AddEpisode(e, log, driving_steps);
   }
   ppo_->ComputeReturns(envs_->obs(), envs_->privileged());
   const PpoConfig& pc = config_.ppo;
@@ -192,24 +230,7 @@ IterationLog OnPolicyRunner::RunIteration() {
   const auto t2 = Clock::now();
 
   // the iteration's numbers (of the whole job when data-parallel)
-  if (comm_.distributed()) {
-    std::vector<double> sums{static_cast<double>(log.episodes), log.mean_return, log.mean_length,
-                             static_cast<double>(log.stunts_triggered),
-                             static_cast<double>(log.stunts_succeeded), static_cast<double>(log.falls),
-                             static_cast<double>(driving_steps), log.speed_error, log.yaw_rate_error};
-    sums.insert(sums.end(), log.mean_terms.begin(), log.mean_terms.end());
-    comm_.Sum(sums);
-    driving_steps = static_cast<int>(sums[6]);
-    log.speed_error = sums[7];
-    log.yaw_rate_error = sums[8];
-    log.episodes = static_cast<int>(sums[0]);
-    log.mean_return = sums[1];
-    log.mean_length = sums[2];
-    log.stunts_triggered = static_cast<int>(sums[3]);
-    log.stunts_succeeded = static_cast<int>(sums[4]);
-    log.falls = static_cast<int>(sums[5]);
-    std::copy(sums.begin() + 9, sums.end(), log.mean_terms.begin());
-  }
+  if (comm_.distributed()) SumOverRanks(comm_, log, driving_steps);
   const std::int64_t steps = static_cast<std::int64_t>(config_.ppo.steps_per_env) *
                              config_.runner.num_envs * comm_.size();
   env_steps_ += steps;
@@ -219,17 +240,7 @@ IterationLog OnPolicyRunner::RunIteration() {
   log.collect_s = std::chrono::duration<double>(t1 - t0).count();
   log.update_s = std::chrono::duration<double>(t2 - t1).count();
   log.steps_per_s = static_cast<double>(steps) / (log.collect_s + log.update_s);
-  if (log.episodes > 0) {
-    log.mean_return /= log.episodes;
-    log.mean_length /= log.episodes;
-    for (double& t : log.mean_terms) t /= log.episodes;
-  }
-  if (driving_steps > 0) {
-    log.speed_error /= driving_steps;
-    log.yaw_rate_error /= driving_steps;
-  }
-  log.stunt_success_rate =
-      log.stunts_triggered > 0 ? static_cast<double>(log.stunts_succeeded) / log.stunts_triggered : 0.0;
+  FinishMeans(driving_steps, log);
   UpdateCurriculum(log);
   log.curriculum_level = level_;
   log.comm_s = comm_.comm_seconds() - comm_s0;

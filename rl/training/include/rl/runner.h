@@ -111,6 +111,10 @@ class OnPolicyRunner {
   void Demote();
   void SetLevel(double level);
   void ReadCheckpoint(const std::string& path, bool networks_only);
+  // the checkpoint's networks, their normalizers and the action std (ReadCheckpoint's parts)
+  void ReadNetworks(BinaryReader& p, const std::string& path, bool networks_only);
+  // the optimizers, schedule, curriculum, the baseline's critic and the environments
+  void ReadTrainingState(BinaryReader& p, const std::string& path, std::size_t payload_size);
   // the WASABI-style baseline: critic, its optimizer, the style normalizer, the reference
   // transitions of the current level and the policy transitions of this iteration
   std::unique_ptr<WassersteinCritic> critic_;
