@@ -1,5 +1,7 @@
 #include "rl/config.h"
 
+#include "rl/tasks/rewards.h"
+
 namespace rl {
 namespace {
 
@@ -70,32 +72,19 @@ void CommandFields(Fields& f, TaskConfig& c, const std::string& prefix) {
 void RewardFields(Fields& f, TaskConfig& c, const std::string& prefix) {
   const std::string r = prefix + "rewards.";
   auto& w = c.rewards;
-  f.push_back({r + "line", &w.line, 0.0, 1e6, "1/m", "guideline tracking: -(change of distance to the goal)"});
-  f.push_back({r + "key_orientation", &w.key_orientation, 0.0, 1e6, "-", "position-based key orientation: exp(-theta) on reaching its waypoint"});
-  f.push_back({r + "sequence_orientation", &w.sequence_orientation, 0.0, 1e6, "1/rad", "sequence-based key orientation: -(change of theta)"});
-  f.push_back({r + "stunt_success", &w.stunt_success, -1e6, 1e6, "-", "once per finished stunt"});
-  f.push_back({r + "speed_tracking", &w.speed_tracking, 0.0, 1e6, "1/s", "exp(-|v - v_cmd|^2 / sigma^2)"});
-  f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
-  f.push_back({r + "track_stand_speed_sigma", &w.track_stand_speed_sigma, 0.0, 100.0, "m/s", "that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)"});
-  f.push_back({r + "backward_speed_sigma", &w.backward_speed_sigma, 0.0, 100.0, "m/s", "that sigma while the speed command is backward (below 0); 0 = speed_tracking_sigma (ours)"});
-  f.push_back({r + "speed_error", &w.speed_error, -1e6, 0.0, "1/m", "times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)"});
-  f.push_back({r + "yaw_rate_tracking", &w.yaw_rate_tracking, 0.0, 1e6, "1/s", "exp(-|w - w_cmd|^2 / sigma^2)"});
-  f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "that sigma: 1 is the paper's kernel (ours)"});
-  f.push_back({r + "track_stand_yaw_rate_sigma", &w.track_stand_yaw_rate_sigma, 0.0, 100.0, "rad/s", "that sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)"});
-  f.push_back({r + "yaw_rate_error", &w.yaw_rate_error, -1e6, 0.0, "s/rad", "times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)"});
-  f.push_back({r + "posture_tracking", &w.posture_tracking, 0.0, 1e6, "1/s", "exp(-|rho - rho_cmd|^2 / sigma^2)"});
-  f.push_back({r + "posture_tracking_sigma", &w.posture_tracking_sigma, 0.01, 100.0, "rad", "that sigma: 1 is the paper's kernel (ours)"});
-  f.push_back({r + "posture_error", &w.posture_error, -1e6, 0.0, "1/(rad s)", "times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)"});
-  f.push_back({r + "action_smoothness", &w.action_smoothness, -1e6, 0.0, "1/s", "|a_t - a_(t-1)|^2"});
-  f.push_back({r + "fork_velocity", &w.fork_velocity, -1e6, 0.0, "s/rad^2", "fork rate squared"});
-  f.push_back({r + "contact_force", &w.contact_force, -1e6, 0.0, "1/(N^2 s)", "max(F - threshold, 0)^2"});
+  // the weights, from the reward table (rl/tasks/rewards.h)
+  for (const RewardTermSpec& t : RewardTerms())
+    if (t.weight != nullptr) f.push_back({r + t.name, &(w.*t.weight), t.lo, t.hi, t.unit, t.doc});
+  // the kernels' widths and the penalties' thresholds
+  f.push_back({r + "speed_tracking_sigma", &w.speed_tracking_sigma, 0.01, 100.0, "m/s", "speed_tracking's sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)"});
+  f.push_back({r + "track_stand_speed_sigma", &w.track_stand_speed_sigma, 0.0, 100.0, "m/s", "speed_tracking's sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)"});
+  f.push_back({r + "backward_speed_sigma", &w.backward_speed_sigma, 0.0, 100.0, "m/s", "speed_tracking's sigma while the speed command is backward (below 0); 0 = speed_tracking_sigma (ours)"});
+  f.push_back({r + "yaw_rate_tracking_sigma", &w.yaw_rate_tracking_sigma, 0.01, 100.0, "rad/s", "yaw_rate_tracking's sigma: 1 is the paper's kernel (ours)"});
+  f.push_back({r + "track_stand_yaw_rate_sigma", &w.track_stand_yaw_rate_sigma, 0.0, 100.0, "rad/s", "yaw_rate_tracking's sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)"});
+  f.push_back({r + "posture_tracking_sigma", &w.posture_tracking_sigma, 0.01, 100.0, "rad", "posture_tracking's sigma: 1 is the paper's kernel (ours)"});
   f.push_back({r + "contact_force_threshold", &w.contact_force_threshold, 0.0, 1e6, "N", "contact force penalty starts here"});
-  f.push_back({r + "joint_limits", &w.joint_limits, -1e6, 0.0, "1/s", "per joint outside its limits"});
-  f.push_back({r + "speed_limit", &w.speed_limit, -1e6, 0.0, "s/m^2", "max(v - threshold, 0)^2"});
   f.push_back({r + "speed_limit_threshold", &w.speed_limit_threshold, 0.0, 100.0, "m/s", "speed penalty starts here"});
   f.push_back({r + "stunt_speed_limit_threshold", &w.stunt_speed_limit_threshold, 0.0, 100.0, "m/s", "in stunt mode the penalty starts at the lower threshold (ours)"});
-  f.push_back({r + "termination", &w.termination, -1e6, 0.0, "-", "once on a failure termination"});
-  f.push_back({r + "fork_target_limit", &w.fork_target_limit, -1e6, 0.0, "1/(rad^2 s)", "fork target beyond the fork's stops, squared excess"});
 }
 
 // domain randomization

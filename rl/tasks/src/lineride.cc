@@ -55,16 +55,6 @@ std::optional<MirrorSymmetry> LineRideEnv::Mirror() const {
   return LineRidesMirror(config_.observations.heading, baseline_);
 }
 
-const std::vector<std::string>& RewardTermNames() {
-  static const std::vector<std::string> names = {
-      "line",          "key_orientation",  "sequence_orientation", "stunt_success",
-      "reference_tracking", "speed_tracking", "yaw_rate_tracking", "posture_tracking",
-      "action_smoothness", "fork_velocity", "contact_force",    "joint_limits",
-      "speed_limit",   "termination",      "fork_target_limit", "speed_error",
-      "yaw_rate_error", "posture_error"};
-  return names;
-}
-
 LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
                          const TaskConfig& config, const LineRideOptions& options)
     : robot_(std::move(robot)),
@@ -191,33 +181,8 @@ std::array<float, 4> LineRideEnv::ApplyAction(std::span<const float> action,
   return a;
 }
 
-// regularization, both modes (per second)
-void LineRideEnv::RegularizationTerms(const BaseState& b, const std::array<float, 4>& a,
-                                      const std::array<double, 4>& targets) {
-  const auto& w = config_.rewards;
-  double smooth = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d = static_cast<double>(a[i] - last_action_[i]);
-    smooth += d * d;
-  }
-  const double over_force = std::max(robot_->MaxContactForce() - w.contact_force_threshold, 0.0);
-  const double speed_threshold = mode_ == Mode::kStunt
-                                     ? std::min(w.speed_limit_threshold, w.stunt_speed_limit_threshold)
-                                     : w.speed_limit_threshold;
-  const double over_speed = std::max(b.linear_velocity.head<2>().norm() - speed_threshold, 0.0);
-  const double steer = robot_->SteeringRate();
-  terms_[kActionSmoothnessTerm] = w.action_smoothness * smooth * dt_;
-  terms_[kForkVelocityTerm] = w.fork_velocity * steer * steer * dt_;
-  terms_[kContactForceTerm] = w.contact_force * over_force * over_force * dt_;
-  terms_[kJointLimitsTerm] = w.joint_limits * robot_->JointLimitViolations() * dt_;
-  terms_[kSpeedLimitTerm] = w.speed_limit * over_speed * over_speed * dt_;
-  const double fork_excess = robot_->SteeringTargetExcess(targets);
-  terms_[kForkTargetLimitTerm] = w.fork_target_limit * fork_excess * fork_excess * dt_;
-}
-
 // driving mode: command tracking (per second), falls, and the trigger
 void LineRideEnv::DrivingStep(const BaseState& b, EnvStep& out) {
-  const auto& w = config_.rewards;
   const double speed = ForwardSpeed(b);
   const double yaw_rate = b.angular_velocity.z();
   std::array<double, 2> posture{};
@@ -226,22 +191,13 @@ void LineRideEnv::DrivingStep(const BaseState& b, EnvStep& out) {
   const double dw = yaw_rate - command_.yaw_rate;
   const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
   tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
-  // a track-stand's and backing up's own kernel widths where set (0 = the command's usual one)
-  const bool track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
-  const bool backward = command_.speed < 0.0;
-  const auto width = [](bool applies, double own, double usual) {
-    return applies && own > 0.0 ? own : usual;
-  };
-  const double sv = dv / width(backward, w.backward_speed_sigma,
-                               width(track_stand, w.track_stand_speed_sigma, w.speed_tracking_sigma));
-  terms_[kSpeedTrackingTerm] = w.speed_tracking * std::exp(-sv * sv) * dt_;
-  terms_[kSpeedErrorTerm] = w.speed_error * std::abs(dv) * dt_;
-  const double sw = dw / width(track_stand, w.track_stand_yaw_rate_sigma, w.yaw_rate_tracking_sigma);
-  terms_[kYawRateTrackingTerm] = w.yaw_rate_tracking * std::exp(-sw * sw) * dt_;
-  terms_[kYawRateErrorTerm] = w.yaw_rate_error * std::abs(dw) * dt_;
-  const double sp2 = w.posture_tracking_sigma * w.posture_tracking_sigma;
-  terms_[kPostureTrackingTerm] = w.posture_tracking * std::exp(-(dp0 * dp0 + dp1 * dp1) / sp2) * dt_;
-  terms_[kPostureErrorTerm] = w.posture_error * std::sqrt(dp0 * dp0 + dp1 * dp1) * dt_;
+  RewardInputs in{config_.rewards, *robot_, b};
+  in.speed_error = dv;
+  in.yaw_rate_error = dw;
+  in.posture_error = {dp0, dp1};
+  in.track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
+  in.backward = command_.speed < 0.0;
+  AddRewardTerms(RewardPhase::kDriving, in, dt_, terms_);
   ++stats_.driving_steps;
   stats_.speed_error_sum += std::abs(dv);
   stats_.yaw_rate_error_sum += std::abs(dw);
@@ -285,7 +241,9 @@ EnvStep LineRideEnv::Step(std::span<const float> action) {
       next_kick_ = time_ + Sample(rng_, dr.kick_interval);
     }
     b = robot_->base();
-    RegularizationTerms(b, a, targets);
+    RewardInputs in{config_.rewards, *robot_, b, a, last_action_, targets};
+    in.stunt_mode = mode_ == Mode::kStunt;
+    AddRewardTerms(RewardPhase::kEveryStep, in, dt_, terms_);
     if (options_.auto_commands) SampleCommands(false);
     if (mode_ == Mode::kDriving) DrivingStep(b, out);
     else if (baseline_) StepBaselineStunt(b, out);

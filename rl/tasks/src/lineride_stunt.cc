@@ -171,7 +171,7 @@ void LineRideEnv::RecordProgress(const StuntStep& s) {
 }
 
 StuntStep LineRideEnv::TrackStunt(const BaseState& b) {
-  tracker_.AddDriveWheelSlip(robot_->DriveWheelSlip(), dt_);
+  if (const Bicycle* bike = robot_->bicycle()) tracker_.AddDriveWheelSlip(bike->DriveWheelSlip(), dt_);
   return tracker_.Update(StuntPositionOf(b), StuntOrientationOf(b), robot_->Airborne(), dt_);
 }
 

@@ -61,6 +61,19 @@ struct RobotStart {
 };
 
 /// A robot as the tasks see it. One instance per environment; not thread-safe.
+/// The signals of a robot that rides on a steered and a driven wheel (Robot::bicycle()).
+class Bicycle {
+ public:
+  virtual ~Bicycle() = default;
+  /// How far the steering target among `targets` (one per action) lies beyond the steering
+  /// joint's stops [rad], 0 within them.
+  virtual double SteeringTargetExcess(std::span<const double> targets) const = 0;
+  /// Steering joint rate [rad/s].
+  virtual double SteeringRate() const = 0;
+  /// The driven (rear) wheel's ground contact, for the slip metrics of drift stunts.
+  virtual WheelSlip DriveWheelSlip() const = 0;
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -115,17 +128,13 @@ class Robot {
   virtual double MaxContactForce() const = 0;
   /// How many bounded joints are outside their limits now.
   virtual int JointLimitViolations() const = 0;
-  /// How far the steering target among `targets` (one per action) lies beyond the steering
-  /// joint's stops [rad], 0 within them (and for robots that do not steer).
-  virtual double SteeringTargetExcess(std::span<const double> targets) const = 0;
-  /// Steering joint rate [rad/s] (0 for robots that do not steer).
-  virtual double SteeringRate() const = 0;
   /// True when a part that must not touch the ground did (a fall).
   virtual bool BodyOnGround() const = 0;
   /// True when no wheel or foot touches the ground.
   virtual bool Airborne() const = 0;
-  /// The driven (rear) wheel's ground contact, for the slip metrics of drift stunts.
-  virtual WheelSlip DriveWheelSlip() const = 0;
+  /// What only a bicycle has (a steered wheel, a driven wheel), or nullptr for a robot
+  /// without: the fork reward terms and the drift stunts' slip metrics read it.
+  virtual const Bicycle* bicycle() const { return nullptr; }
 
   /// The full simulation state and randomization, for checkpoints: LoadState of a saved
   /// state reproduces the future bit for bit.

@@ -10,7 +10,7 @@ namespace rl {
 
 /// rl::Robot over umv::UmvSim. Actions are the UMV's targets: upper-body, lower-body and
 /// fork positions [rad], rear wheel rate [rad/s]; posture is (upper-body, lower-body) [rad].
-class UmvRobot final : public Robot {
+class UmvRobot final : public Robot, public Bicycle {
  public:
   explicit UmvRobot(const umv::UmvParams& params);
 
@@ -39,10 +39,11 @@ class UmvRobot final : public Robot {
 
   double MaxContactForce() const override { return max_contact_force_; }
   int JointLimitViolations() const override;
-  double SteeringTargetExcess(std::span<const double> targets) const override;
-  double SteeringRate() const override { return sim_.JointVelocity(umv::kFork); }
   bool BodyOnGround() const override { return body_on_ground_; }
   bool Airborne() const override;
+  const Bicycle* bicycle() const override { return this; }
+  double SteeringTargetExcess(std::span<const double> targets) const override;
+  double SteeringRate() const override { return sim_.JointVelocity(umv::kFork); }
   WheelSlip DriveWheelSlip() const override;
   void SaveState(BinaryWriter& out) const override;
   void LoadState(BinaryReader& in) override;

@@ -14,6 +14,7 @@
 #include "rl/robot.h"
 #include "rl/tasks/stunt_tracker.h"
 #include "rl/wasabi.h"
+#include "rl/tasks/rewards.h"
 
 namespace rl {
 
@@ -68,31 +69,6 @@ struct PrivilegedObs {
 /// x_stunt's y and the heading's sine change sign; the boing joints and the rear wheel turn
 /// about y and keep theirs. For a robot whose third joint is its steering (the UMV's order).
 MirrorSymmetry LineRidesMirror(bool heading, bool baseline);
-
-/// Reward terms, logged separately per episode.
-enum RewardTerm : int {
-  kLineTerm,
-  kKeyOrientationTerm,
-  kSequenceTerm,
-  kStuntSuccessTerm,
-  kReferenceTrackingTerm,  ///< the baseline's time-indexed tracking (0 for LineRides)
-  kSpeedTrackingTerm,
-  kYawRateTrackingTerm,
-  kPostureTrackingTerm,
-  kActionSmoothnessTerm,
-  kForkVelocityTerm,
-  kContactForceTerm,
-  kJointLimitsTerm,
-  kSpeedLimitTerm,
-  kTerminationTerm,
-  kForkTargetLimitTerm,  ///< the fork target beyond the fork's stops (not in the paper)
-  kSpeedErrorTerm,       ///< |v - v_cmd| in driving mode (not in the paper)
-  kYawRateErrorTerm,     ///< |w - w_cmd| in driving mode (not in the paper)
-  kPostureErrorTerm,     ///< |rho - rho_cmd| in driving mode (not in the paper)
-  kNumRewardTerms,
-};
-/// Names of the reward terms in RewardTerm order ("line", "key_orientation", ...).
-const std::vector<std::string>& RewardTermNames();
 
 enum class Mode { kDriving = 0, kStunt = 1 };
 
@@ -244,8 +220,6 @@ class LineRideEnv final : public Env {
   void StepBaselineStunt(const BaseState& b, EnvStep& out);
   // Step's phases: the action as targets, the terms of both modes, each mode's step
   std::array<float, 4> ApplyAction(std::span<const float> action, std::array<double, 4>& targets);
-  void RegularizationTerms(const BaseState& b, const std::array<float, 4>& a,
-                           const std::array<double, 4>& targets);
   void DrivingStep(const BaseState& b, EnvStep& out);
   void StuntModeStep(const BaseState& b, EnvStep& out);
   void ComputeObservation(const BaseState& b);
