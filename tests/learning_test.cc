@@ -25,8 +25,8 @@ DrivingScore Evaluate(const Policy& policy, const TrainConfig& config, int episo
   options.auto_trigger = false;
   LineRideEnv env(std::make_unique<UmvRobot>(umv::UmvParams{}), stunt, config.task, options);
   DrivingScore score;
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
-  MatF x(Obs::kSize, 1), a;
+  std::vector<float> obs(kUmvObs.size), priv(PrivilegedObs::kSize);
+  MatF x(kUmvObs.size, 1), a;
   constexpr int kHorizon = 500;  // 10 s
   for (int e = 0; e < episodes; ++e) {
     env.Reset(DeriveSeed(777, static_cast<std::uint64_t>(e)));
@@ -34,7 +34,7 @@ DrivingScore Evaluate(const Policy& policy, const TrainConfig& config, int episo
     double ret = 0.0;
     for (; steps < kHorizon; ++steps) {
       env.Observe(obs, priv);
-      x = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1);
+      x = Eigen::Map<const MatF>(obs.data(), kUmvObs.size, 1);
       policy.Act(x, a);
       const EnvStep s = env.Step(std::span<const float>(a.data(), 4));
       ret += s.reward;

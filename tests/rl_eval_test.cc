@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 Policy UntrainedPolicy() {
   PpoConfig c;
   Rng rng(5);
-  ActorCritic ac(Obs::kSize, PrivilegedObs::kSize, 4, c, rng);
+  ActorCritic ac(kUmvObs.size, PrivilegedObs::kSize, 4, c, rng);
   Policy p;
   p.actor = ac.actor;
   p.normalizer = ac.actor_normalizer;
@@ -72,14 +72,14 @@ TEST(EvaluationTest, InvariantsAndDeterminism) {
 // and the rear wheel (0.5, 5 rad/s). The normalizer is the identity (mean 0, variance 1).
 Policy FullLockRider() {
   Policy p;
-  p.actor = Mlp({Obs::kSize, 1, 4});
+  p.actor = Mlp({kUmvObs.size, 1, 4});
   for (float& w : p.actor.params()) w = 0.0f;
-  p.actor.weight(0)(0, Obs::kSpeedCmd) = 1.0f;
+  p.actor.weight(0)(0, kUmvObs.speed_cmd) = 1.0f;
   p.actor.weight(1)(2, 0) = 1.2f;
   p.actor.weight(1)(3, 0) = 0.5f;
-  p.normalizer = Normalizer(Obs::kSize);
-  p.normalizer.Set(Eigen::VectorXd::Zero(Obs::kSize),
-                   Eigen::VectorXd::Constant(Obs::kSize, 1.0 - Normalizer::kEps), 1.0);
+  p.normalizer = Normalizer(kUmvObs.size);
+  p.normalizer.Set(Eigen::VectorXd::Zero(kUmvObs.size),
+                   Eigen::VectorXd::Constant(kUmvObs.size, 1.0 - Normalizer::kEps), 1.0);
   p.log_std = VecF::Zero(4);
   return p;
 }

@@ -621,16 +621,16 @@ TEST(LineRideEnvTest, CommandFeedforwardStartsDrivingTargetsFromTheCommand) {
     for (int i = 0; i < 15; ++i) EXPECT_FALSE(env->Step(action).done()) << i;
     std::vector<float> obs(static_cast<std::size_t>(env->num_obs())), priv(PrivilegedObs::kSize);
     env->Observe(obs, priv);
-    return std::vector<float>(obs.begin(), obs.begin() + Obs::kJointVel + 4);
+    return std::vector<float>(obs.begin(), obs.begin() + kUmvObs.joint_vel + 4);
   };
   const std::vector<float> fed = joints_after(on, zero, false);
   const std::vector<float> paper = joints_after(off, same, false);
   for (std::size_t k = 0; k < fed.size(); ++k) EXPECT_NEAR(fed[k], paper[k], 1e-4) << k;
-  EXPECT_NEAR(fed[Obs::kJointPos], 0.9, 0.1);      // the boing goes to its command
-  EXPECT_NEAR(fed[Obs::kJointPos + 1], 0.2, 0.1);
-  EXPECT_GT(fed[Obs::kJointVel + 3], 0.5 * 0.6 / p.geometry.wheel_radius);  // the wheel spins up
+  EXPECT_NEAR(fed[kUmvObs.joint_pos], 0.9, 0.1);      // the boing goes to its command
+  EXPECT_NEAR(fed[kUmvObs.joint_pos + 1], 0.2, 0.1);
+  EXPECT_GT(fed[kUmvObs.joint_vel + 3], 0.5 * 0.6 / p.geometry.wheel_radius);  // the wheel spins up
   const std::vector<float> off_zero = joints_after(off, zero, false);
-  EXPECT_GT(std::abs(off_zero[Obs::kJointPos + 1] - fed[Obs::kJointPos + 1]), 0.25);  // it differs
+  EXPECT_GT(std::abs(off_zero[kUmvObs.joint_pos + 1] - fed[kUmvObs.joint_pos + 1]), 0.25);  // it differs
   // stunt mode: the paper's mapping either way
   const std::vector<float> stunt_on = joints_after(on, zero, true);
   const std::vector<float> stunt_off = joints_after(off, zero, true);
@@ -657,7 +657,7 @@ TEST(LineRideEnvTest, NoiseFreeShareOfEpisodesObservesTheJointsExactly) {
       env->robot().ReadJoints(q, qd);
       bool same = true;
       for (int i = 0; i < 3; ++i)
-        same = same && obs[Obs::kJointPos + i] == static_cast<float>(q[static_cast<std::size_t>(i)]);
+        same = same && obs[kUmvObs.joint_pos + i] == static_cast<float>(q[static_cast<std::size_t>(i)]);
       exact += same ? 1 : 0;
     }
     if (share == 0.0) {
@@ -683,18 +683,18 @@ TEST(LineRideEnvTest, MirroredCommandsAndActionsGiveMirroredObservationsAndEqual
   b->Reset(5);  // the same start heading: the ride does not depend on it
   a->SetCommand(DrivingCommand{1.5, 0.8, {0.4, 0.6}});
   b->SetCommand(DrivingCommand{1.5, -0.8, {0.4, 0.6}});
-  const MirrorSymmetry m = LineRidesMirror(false, false);
-  std::vector<float> oa(Obs::kSize), ob(Obs::kSize), mirrored(Obs::kSize), pa(PrivilegedObs::kSize),
+  const MirrorSymmetry m = LineRidesMirror(kUmvObs);
+  std::vector<float> oa(kUmvObs.size), ob(kUmvObs.size), mirrored(kUmvObs.size), pa(PrivilegedObs::kSize),
       pb(PrivilegedObs::kSize);
   double largest_obs = 0.0, largest_reward = 0.0, yaw = 0.0;
   for (int i = 0; i < 200; ++i) {
     a->Observe(oa, pa);
     b->Observe(ob, pb);
     m.MirrorObs(oa, mirrored);
-    for (int k = 0; k < Obs::kSize; ++k)
+    for (int k = 0; k < kUmvObs.size; ++k)
       largest_obs = std::max(largest_obs, static_cast<double>(std::abs(mirrored[k] - ob[k])));
     // steer into the lean toward the lean of the commanded turn (roll = -gravity_y)
-    const double roll = -oa[Obs::kGravity + 1], roll_rate = oa[Obs::kAngVel];
+    const double roll = -oa[kUmvObs.gravity + 1], roll_rate = oa[kUmvObs.ang_vel];
     const double lean = -std::atan(1.5 * 0.8 / 9.81);
     const float fork = static_cast<float>(
         std::clamp((-5.0 * (roll - lean) - 0.5 * roll_rate + 0.8 * 0.8 / 1.5) / 0.5, -1.2, 1.2));
@@ -771,27 +771,27 @@ TEST(LineRideEnvTest, ObservationLayout) {
   o.randomize = false;
   auto env = MakeEnv(o);
   env->Reset(7);
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  std::vector<float> obs(kUmvObs.size), priv(PrivilegedObs::kSize);
   env->Observe(obs, priv);
-  EXPECT_EQ(Obs::kSize, 25);
-  EXPECT_EQ(Obs::kStuntPos + 3, Obs::kSize);
+  EXPECT_EQ(kUmvObs.size, 25);
+  EXPECT_EQ(kUmvObs.stunt_pos + 3, kUmvObs.size);
   const auto& sim = static_cast<UmvRobot&>(env->robot()).sim();
-  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 0], static_cast<float>(sim.JointPosition(umv::kUpperBody)));
-  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 1], static_cast<float>(sim.JointPosition(umv::kLowerBody)));
-  EXPECT_FLOAT_EQ(obs[Obs::kJointPos + 2], static_cast<float>(sim.JointPosition(umv::kFork)));
-  EXPECT_FLOAT_EQ(obs[Obs::kJointVel + 3], static_cast<float>(sim.JointVelocity(umv::kRearWheel)));
-  EXPECT_NEAR(obs[Obs::kGravity + 2], -1.0f, 1e-5f);
-  EXPECT_EQ(obs[Obs::kMode], 0.0f);
-  EXPECT_FLOAT_EQ(obs[Obs::kSpeedCmd], static_cast<float>(env->command().speed));
-  EXPECT_FLOAT_EQ(obs[Obs::kYawRateCmd], static_cast<float>(env->command().yaw_rate));
-  EXPECT_FLOAT_EQ(obs[Obs::kPostureCmd + 1], static_cast<float>(env->command().posture[1]));
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(obs[Obs::kStuntPos + i], 0.0f);
+  EXPECT_FLOAT_EQ(obs[kUmvObs.joint_pos + 0], static_cast<float>(sim.JointPosition(umv::kUpperBody)));
+  EXPECT_FLOAT_EQ(obs[kUmvObs.joint_pos + 1], static_cast<float>(sim.JointPosition(umv::kLowerBody)));
+  EXPECT_FLOAT_EQ(obs[kUmvObs.joint_pos + 2], static_cast<float>(sim.JointPosition(umv::kFork)));
+  EXPECT_FLOAT_EQ(obs[kUmvObs.joint_vel + 3], static_cast<float>(sim.JointVelocity(umv::kRearWheel)));
+  EXPECT_NEAR(obs[kUmvObs.gravity + 2], -1.0f, 1e-5f);
+  EXPECT_EQ(obs[kUmvObs.mode], 0.0f);
+  EXPECT_FLOAT_EQ(obs[kUmvObs.speed_cmd], static_cast<float>(env->command().speed));
+  EXPECT_FLOAT_EQ(obs[kUmvObs.yaw_rate_cmd], static_cast<float>(env->command().yaw_rate));
+  EXPECT_FLOAT_EQ(obs[kUmvObs.posture_cmd + 1], static_cast<float>(env->command().posture[1]));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(obs[kUmvObs.stunt_pos + i], 0.0f);
   EXPECT_NEAR(priv[PrivilegedObs::kHeight], sim.ReadSensors().base_position.z(), 1e-6);
   // the previous action is observed
   const std::vector<float> a = {0.25f, -0.5f, 0.125f, 1.0f};
   (void)env->Step(a);
   env->Observe(obs, priv);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(obs[Obs::kLastAction + i], a[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(obs[kUmvObs.last_action + i], a[static_cast<std::size_t>(i)]);
 }
 
 // task.observations.heading: two more numbers after the paper's 25, zero in driving mode,
@@ -810,8 +810,8 @@ TEST(LineRideEnvTest, HeadingIsObservedInTheTriggerFrameWhenAskedFor) {
   std::vector<float> obs(27), priv(PrivilegedObs::kSize);
   for (int i = 0; i < 50; ++i) ASSERT_FALSE(env->Step(steer).done());
   env->Observe(obs, priv);
-  EXPECT_EQ(obs[Obs::kHeading], 0.0f);
-  EXPECT_EQ(obs[Obs::kHeading + 1], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.With(true, false).heading], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.With(true, false).heading + 1], 0.0f);
   const auto yaw = [&] {
     const Eigen::Vector3d forward = env->robot().base().orientation * Eigen::Vector3d::UnitX();
     return std::atan2(forward.y(), forward.x());
@@ -824,8 +824,8 @@ TEST(LineRideEnvTest, HeadingIsObservedInTheTriggerFrameWhenAskedFor) {
   env->Observe(obs, priv);
   const double turned = yaw() - at_trigger;
   EXPECT_GT(std::abs(turned), 0.02);
-  EXPECT_NEAR(obs[Obs::kHeading], std::sin(turned), 1e-5);
-  EXPECT_NEAR(obs[Obs::kHeading + 1], std::cos(turned), 1e-5);
+  EXPECT_NEAR(obs[kUmvObs.With(true, false).heading], std::sin(turned), 1e-5);
+  EXPECT_NEAR(obs[kUmvObs.With(true, false).heading + 1], std::cos(turned), 1e-5);
 }
 
 // The DDS service runs paper-observation policies on an environment that observes the
@@ -839,14 +839,14 @@ TEST(LineRideEnvTest, A25InputPolicyActsOnTheLeadingNumbersOfTheHeadingObservati
   env->Reset(3);
   for (int i = 0; i < 5; ++i) (void)env->Step(std::vector<float>{0.1f, 0.0f, 0.2f, 0.5f});
   Rng rng(2);
-  const ActorCritic ac(Obs::kSize, PrivilegedObs::kSize, 4, PpoConfig{}, rng);
+  const ActorCritic ac(kUmvObs.size, PrivilegedObs::kSize, 4, PpoConfig{}, rng);
   Policy p;
   p.actor = ac.actor;
   p.normalizer = ac.actor_normalizer;
   p.log_std = ac.log_std;
   std::vector<float> obs(27), priv(PrivilegedObs::kSize);
   env->Observe(obs, priv);
-  MatF first = Eigen::Map<const MatF>(obs.data(), Obs::kSize, 1), expected;
+  MatF first = Eigen::Map<const MatF>(obs.data(), kUmvObs.size, 1), expected;
   p.Act(first, expected);
   EnvActor actor;
   const std::span<const float> a = actor.Act(p, *env, /*leading=*/true);
@@ -873,20 +873,20 @@ TEST(LineRideEnvTest, StuntStartsAtTSwitchAndMasksTheCommands) {
       EXPECT_LT(before, t_switch);
     }
   }
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  std::vector<float> obs(kUmvObs.size), priv(PrivilegedObs::kSize);
   env->Observe(obs, priv);
-  EXPECT_EQ(obs[Obs::kMode], 1.0f);
-  EXPECT_EQ(obs[Obs::kSpeedCmd], 0.0f);
-  EXPECT_EQ(obs[Obs::kYawRateCmd], 0.0f);
-  EXPECT_EQ(obs[Obs::kPostureCmd], 0.0f);
-  EXPECT_EQ(obs[Obs::kPostureCmd + 1], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.mode], 1.0f);
+  EXPECT_EQ(obs[kUmvObs.speed_cmd], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.yaw_rate_cmd], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.posture_cmd], 0.0f);
+  EXPECT_EQ(obs[kUmvObs.posture_cmd + 1], 0.0f);
   EXPECT_NE(env->command().posture[0], 0.0);  // masked in the observation, still held
   // rolling forward in stunt mode: x_stunt grows along the trigger heading
   for (int i = 0; i < 10; ++i) (void)env->Step(drive);
   env->Observe(obs, priv);
   if (env->mode() == Mode::kStunt) {
-    EXPECT_GT(obs[Obs::kStuntPos], 0.01f);
-    EXPECT_NEAR(obs[Obs::kStuntPos + 1], 0.0f, 0.05f);
+    EXPECT_GT(obs[kUmvObs.stunt_pos], 0.01f);
+    EXPECT_NEAR(obs[kUmvObs.stunt_pos + 1], 0.0f, 0.05f);
   }
 }
 
@@ -1198,7 +1198,7 @@ TEST(BaselineEnvTest, TracksTheTimeIndexedTargetAndEndsOffIt) {
   EXPECT_EQ(env->last_terms()[kLineTerm], 0.0);  // LineRides' line reward is not the baseline's
   std::vector<float> obs(26), priv(PrivilegedObs::kSize);
   env->Observe(obs, priv);
-  EXPECT_NEAR(obs[Obs::Phase(false)], kDt / 1.5, 1e-6);
+  EXPECT_NEAR(obs[kUmvObs.With(false, true).phase], kDt / 1.5, 1e-6);
   EXPECT_NEAR(priv[PrivilegedObs::kGoal], 0.04 - x.x(), 1e-6);  // r(t) - x_stunt
   // the transition starts at the trigger state (rise 0) and ends at this one
   ASSERT_TRUE(env->StyleTransition(style));
@@ -1326,15 +1326,15 @@ TEST(LineRideEnvTest, ObservationNoiseHasThePapersScale) {
   auto env = MakeEnv(on, only_noise);
   double sum2 = 0.0;
   int n = 0;
-  std::vector<float> obs(Obs::kSize), priv(PrivilegedObs::kSize);
+  std::vector<float> obs(kUmvObs.size), priv(PrivilegedObs::kSize);
   for (std::uint64_t seed = 0; seed < 400; ++seed) {
     env->Reset(seed);
     env->Observe(obs, priv);
     const auto& sim = static_cast<UmvRobot&>(env->robot()).sim();
-    const double d = obs[Obs::kJointVel] - sim.JointVelocity(umv::kUpperBody);
+    const double d = obs[kUmvObs.joint_vel] - sim.JointVelocity(umv::kUpperBody);
     sum2 += d * d;
     ++n;
-    const double g = obs[Obs::kGravity] - sim.ReadSensors().gravity_in_base.x();
+    const double g = obs[kUmvObs.gravity] - sim.ReadSensors().gravity_in_base.x();
     ASSERT_LE(std::abs(g), 0.015 + 1e-6);
   }
   EXPECT_NEAR(std::sqrt(sum2 / n), 0.1, 0.015);  // N(0, 0.1) rad/s

@@ -539,7 +539,7 @@ TEST(TrainTest, InitFromTakesTheNetworksAndStartsTheRestAfresh) {
   OnPolicyRunner source(src, "stunts/minihop.yaml", umv::UmvParams{}, src_dir.string());
   source.Learn();
   const auto& sm = source.ppo().model();
-  ASSERT_LT(sm.actor_normalizer.var()(Obs::kStuntPos), 1e-12);
+  ASSERT_LT(sm.actor_normalizer.var()(kUmvObs.stunt_pos), 1e-12);
 
   TrainConfig c = SmallConfig(7, 3);
   c.ppo.learning_rate = 3e-4;
@@ -554,9 +554,9 @@ TEST(TrainTest, InitFromTakesTheNetworksAndStartsTheRestAfresh) {
   EXPECT_DOUBLE_EQ(r.curriculum_level(), 0.5);        // the new run's curriculum start
   // normalizers carried over; the never-varied x_stunt entries start at unit variance
   EXPECT_EQ(m.actor_normalizer.count(), sm.actor_normalizer.count());
-  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kJointPos), sm.actor_normalizer.mean()(Obs::kJointPos));
-  EXPECT_EQ(m.actor_normalizer.var()(Obs::kJointVel), sm.actor_normalizer.var()(Obs::kJointVel));
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.actor_normalizer.var()(Obs::kStuntPos + i), 1.0);
+  EXPECT_EQ(m.actor_normalizer.mean()(kUmvObs.joint_pos), sm.actor_normalizer.mean()(kUmvObs.joint_pos));
+  EXPECT_EQ(m.actor_normalizer.var()(kUmvObs.joint_vel), sm.actor_normalizer.var()(kUmvObs.joint_vel));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.actor_normalizer.var()(kUmvObs.stunt_pos + i), 1.0);
   r.Learn();
   EXPECT_EQ(r.iteration(), 3);
 
@@ -589,10 +589,10 @@ TEST(TrainTest, InitFromARunWithoutTheHeadingKeepsItsNetworksFunction) {
   ASSERT_EQ(sm.num_obs(), 25);
   ASSERT_EQ(m.num_obs(), 27);
   ASSERT_EQ(m.num_critic_obs(), 27 + PrivilegedObs::kSize);
-  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kHeading), 0.0);
-  EXPECT_EQ(m.actor_normalizer.var()(Obs::kHeading + 1), 1.0);
-  EXPECT_EQ(m.actor_normalizer.mean()(Obs::kStuntPos), sm.actor_normalizer.mean()(Obs::kStuntPos));
-  EXPECT_EQ(m.critic_normalizer.var()(Obs::kHeading + 2), sm.critic_normalizer.var()(Obs::kHeading));
+  EXPECT_EQ(m.actor_normalizer.mean()(kUmvObs.With(true, false).heading), 0.0);
+  EXPECT_EQ(m.actor_normalizer.var()(kUmvObs.With(true, false).heading + 1), 1.0);
+  EXPECT_EQ(m.actor_normalizer.mean()(kUmvObs.stunt_pos), sm.actor_normalizer.mean()(kUmvObs.stunt_pos));
+  EXPECT_EQ(m.critic_normalizer.var()(kUmvObs.With(true, false).heading + 2), sm.critic_normalizer.var()(kUmvObs.With(true, false).heading));
   EXPECT_EQ(m.actor_normalizer.count(), sm.actor_normalizer.count());
 
   // raw inputs around the statistics; an input the source never varied stays at its mean
@@ -611,11 +611,11 @@ TEST(TrainTest, InitFromARunWithoutTheHeadingKeepsItsNetworksFunction) {
       for (int j = 0; j < 6; ++j)
         without(i, j) = static_cast<float>(nn.var()(i) < 1e-12 ? nn.mean()(i) : rng.Normal(1.0));
     MatF x(size, 6);
-    x << without.topRows(Obs::kHeading), MatF::Constant(2, 6, -0.3f),
-        without.bottomRows(size - Obs::kHeading - 2);
+    x << without.topRows(kUmvObs.With(true, false).heading), MatF::Constant(2, 6, -0.3f),
+        without.bottomRows(size - kUmvObs.With(true, false).heading - 2);
     const MatF y = outputs(narrow, nn, without);
     EXPECT_LT((outputs(wide, wn, x) - y).cwiseAbs().maxCoeff(), 1e-5f);
-    x.middleRows(Obs::kHeading, 2).setConstant(0.7f);
+    x.middleRows(kUmvObs.With(true, false).heading, 2).setConstant(0.7f);
     EXPECT_LT((outputs(wide, wn, x) - y).cwiseAbs().maxCoeff(), 1e-5f);
   };
   check(m.actor, m.actor_normalizer, sm.actor, sm.actor_normalizer, 27);
@@ -623,7 +623,7 @@ TEST(TrainTest, InitFromARunWithoutTheHeadingKeepsItsNetworksFunction) {
 
   // training reaches the new inputs
   r.Learn();
-  EXPECT_GT(r.ppo().model().actor.weight(0).middleCols(Obs::kHeading, 2).norm(), 0.0f);
+  EXPECT_GT(r.ppo().model().actor.weight(0).middleCols(kUmvObs.With(true, false).heading, 2).norm(), 0.0f);
   // resuming (not --init-from) a run of the other observation is refused
   OnPolicyRunner o(c, "stunts/minihop.yaml", umv::UmvParams{}, FreshDir("heading_resume").string());
   try {

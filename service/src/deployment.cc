@@ -41,7 +41,7 @@ StuntPolicy LoadStuntPolicy(const std::string& path) {
   p.path = path;
   p.policy = rl::LoadPolicy(path);
   p.task = rl::PolicyTask(p.policy, path);
-  const int num_obs = rl::Obs::Size(p.task.observations.heading, false);
+  const int num_obs = rl::kUmvObs.With(p.task.observations.heading, false).size;
   if (p.policy.num_obs() != num_obs || p.policy.num_actions() != 4)
     throw common::ConfigError(fmt::format(
         "{}: the policy takes {} observations and gives {} actions; the LineRides UMV task "

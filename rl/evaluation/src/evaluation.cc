@@ -93,13 +93,13 @@ using LegSums = std::array<double, 7>;
 // How far the actor's rear-wheel target moves per m/s of speed command at the observation
 // `obs`, all else held: the central difference over +-0.5 m/s of the command, in m/s of the
 // wheel's rim speed (1 = the command passed straight through) [-].
-double RearWheelGain(const Policy& policy, std::span<const float> obs, double action_scale,
-                     double wheel_radius) {
+double RearWheelGain(const Policy& policy, std::span<const float> obs, int speed_cmd,
+                     double action_scale, double wheel_radius) {
   constexpr float kDv = 0.5f;
   MatF x(policy.num_obs(), 2), a;
   for (int c = 0; c < 2; ++c) {
     for (int i = 0; i < policy.num_obs(); ++i) x(i, c) = obs[static_cast<std::size_t>(i)];
-    x(Obs::kSpeedCmd, c) += c == 0 ? -kDv : kDv;
+    x(speed_cmd, c) += c == 0 ? -kDv : kDv;
   }
   policy.Act(x, a);
   const int rear = policy.num_actions() - 1;
@@ -134,7 +134,8 @@ DrivingOutcome RunDrivingEpisode(const Policy& policy, const std::shared_ptr<con
       const std::span<const float> action = actor.Act(policy, env);
       // on the observation the action was taken on
       // (the feed-forward passes the command straight through: gain 1 on top of the actor's)
-      const double gain = counted ? RearWheelGain(policy, actor.obs(), task.actions.scale[3],
+      const double gain = counted ? RearWheelGain(policy, actor.obs(), env.obs_layout().speed_cmd,
+                                                  task.actions.scale[3],
                                                   params.geometry.wheel_radius) +
                                         (task.actions.command_feedforward ? 1.0 : 0.0)
                                   : 0.0;

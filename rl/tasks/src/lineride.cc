@@ -39,20 +39,21 @@ StuntSpec StuntAtLevel(const StuntSpec& stunt, const CurriculumConfig& c, double
   return out;
 }
 
-MirrorSymmetry LineRidesMirror(bool heading, bool baseline) {
+MirrorSymmetry LineRidesMirror(const ObsLayout& l) {
   MirrorSymmetry m;
-  m.obs_sign.assign(static_cast<std::size_t>(Obs::Size(heading, baseline)), 1.0f);
-  for (int i : {Obs::kJointPos + 2, Obs::kJointVel + 2, Obs::kAngVel + 0, Obs::kAngVel + 2,
-                Obs::kGravity + 1, Obs::kLastAction + 2, Obs::kYawRateCmd, Obs::kStuntPos + 1})
+  m.obs_sign.assign(static_cast<std::size_t>(l.size), 1.0f);
+  for (int i : {l.joint_pos + 2, l.joint_vel + 2, l.ang_vel + 0, l.ang_vel + 2, l.gravity + 1,
+                l.last_action + 2, l.yaw_rate_cmd, l.stunt_pos + 1})
     m.obs_sign[static_cast<std::size_t>(i)] = -1.0f;
-  if (heading) m.obs_sign[Obs::kHeading] = -1.0f;
-  m.action_sign = {1.0f, 1.0f, -1.0f, 1.0f};
-  m.gate = Obs::kMode;
+  if (l.heading >= 0) m.obs_sign[static_cast<std::size_t>(l.heading)] = -1.0f;
+  m.action_sign.assign(static_cast<std::size_t>(l.num_actions), 1.0f);
+  m.action_sign[2] = -1.0f;
+  m.gate = l.mode;
   return m;
 }
 
 std::optional<MirrorSymmetry> LineRideEnv::Mirror() const {
-  return LineRidesMirror(config_.observations.heading, baseline_);
+  return LineRidesMirror(layout_);
 }
 
 LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const StuntSpec> stunt,
@@ -65,12 +66,21 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
       options_(options),
       dt_(robot_->policy_dt()),
       max_steps_(static_cast<int>(std::lround(config.episode.length_s / robot_->policy_dt()))),
-      tracker_(*stunt_) {
-  // the observation layout is the paper's: 3 joint positions, 4 velocities, 4 actions,
-  // 2 posture entries; another robot needs a layout of its own
-  if (robot_->num_joint_positions() != 3 || robot_->num_joint_velocities() != 4 ||
-      robot_->num_actions() != 4 || robot_->num_posture() != 2)
-    throw std::invalid_argument("LineRideEnv: the robot does not fit the 25-number observation");
+      tracker_(*stunt_),
+      layout_(ObsLayout::Of(*robot_, config.observations.heading, baseline_)),
+      obs_(static_cast<std::size_t>(layout_.capacity), 0.0f),
+      joint_positions_(static_cast<std::size_t>(robot_->num_joint_positions())),
+      joint_velocities_(static_cast<std::size_t>(robot_->num_joint_velocities())) {
+  // the observation takes the robot's sizes; the action mapping (task.actions' four scales)
+  // and the driving command's posture (two entries) are the UMV's
+  if (robot_->num_actions() != 4 || robot_->num_posture() != 2 ||
+      robot_->num_joint_positions() < 3)
+    throw std::invalid_argument(
+        "LineRideEnv: the task maps 4 actions (task.actions.scale_*) and a 2-entry posture "
+        "command, and mirrors the third joint (the steering); this robot has " +
+        std::to_string(robot_->num_actions()) + " actions, " +
+        std::to_string(robot_->num_posture()) + " posture entries and " +
+        std::to_string(robot_->num_joint_positions()) + " observed joints");
   ValidateTaskConfig(config_, "task configuration");
   robot_->DefaultTargets(default_targets_);
   ApplyLevel(1.0);  // the stunt as the file has it (and the baseline's reference of it)
@@ -274,43 +284,44 @@ void LineRideEnv::ComputeObservation(const BaseState& b) {
   const auto& dr = config_.randomization;
   const bool noise = observation_noise_;
   const Eigen::Matrix3d R = b.orientation.toRotationMatrix();
-  std::array<double, 3> q{};
-  std::array<double, 4> qd{};
+  std::vector<double>& q = joint_positions_;
+  std::vector<double>& qd = joint_velocities_;
   robot_->ReadJoints(q, qd);
+  const ObsLayout& l = layout_;
   const Vec3 ang_vel = R.transpose() * b.angular_velocity;
   const Vec3 gravity = R.transpose() * Vec3(0, 0, -1);
 
   // proprioception with the paper's observation noise
   auto put = [&](int i, double v) { obs_[static_cast<std::size_t>(i)] = static_cast<float>(v); };
+  for (int i = 0; i < l.num_joint_positions; ++i)
+    put(l.joint_pos + i, q[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_pos) : 0.0));
+  for (int i = 0; i < l.num_joint_velocities; ++i)
+    put(l.joint_vel + i, qd[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_vel) : 0.0));
   for (int i = 0; i < 3; ++i)
-    put(Obs::kJointPos + i, q[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_pos) : 0.0));
-  for (int i = 0; i < 4; ++i)
-    put(Obs::kJointVel + i, qd[static_cast<std::size_t>(i)] + (noise ? rng_.Normal(dr.noise_joint_vel) : 0.0));
-  for (int i = 0; i < 3; ++i)
-    put(Obs::kAngVel + i,
+    put(l.ang_vel + i,
         ang_vel[i] + (noise ? rng_.Uniform(-dr.noise_ang_vel, dr.noise_ang_vel) : 0.0));
   for (int i = 0; i < 3; ++i)
-    put(Obs::kGravity + i,
+    put(l.gravity + i,
         gravity[i] + (noise ? rng_.Uniform(-dr.noise_gravity, dr.noise_gravity) : 0.0));
-  for (int i = 0; i < 4; ++i) obs_[static_cast<std::size_t>(Obs::kLastAction + i)] = last_action_[static_cast<std::size_t>(i)];
+  for (int i = 0; i < l.num_actions; ++i)
+    obs_[static_cast<std::size_t>(l.last_action + i)] = last_action_[static_cast<std::size_t>(i)];
 
   // mode, commands (masked in stunt mode) and x_stunt (zero in driving mode)
   const bool stunt = mode_ == Mode::kStunt;
-  put(Obs::kMode, stunt ? 1.0 : 0.0);
-  put(Obs::kSpeedCmd, stunt ? 0.0 : command_.speed);
-  put(Obs::kYawRateCmd, stunt ? 0.0 : command_.yaw_rate);
-  put(Obs::kPostureCmd, stunt ? 0.0 : command_.posture[0]);
-  put(Obs::kPostureCmd + 1, stunt ? 0.0 : command_.posture[1]);
+  put(l.mode, stunt ? 1.0 : 0.0);
+  put(l.speed_cmd, stunt ? 0.0 : command_.speed);
+  put(l.yaw_rate_cmd, stunt ? 0.0 : command_.yaw_rate);
+  put(l.posture_cmd, stunt ? 0.0 : command_.posture[0]);
+  put(l.posture_cmd + 1, stunt ? 0.0 : command_.posture[1]);
   const Vec3 x = stunt ? StuntPositionOf(b) : Vec3::Zero();
-  for (int i = 0; i < 3; ++i) put(Obs::kStuntPos + i, x[i]);
-  const bool heading = config_.observations.heading;
-  if (heading) {
+  for (int i = 0; i < 3; ++i) put(l.stunt_pos + i, x[i]);
+  if (l.heading >= 0) {
     const double yaw = stunt ? HeadingYaw(StuntOrientationOf(b)) : 0.0;
-    put(Obs::kHeading, stunt ? std::sin(yaw) : 0.0);
-    put(Obs::kHeading + 1, stunt ? std::cos(yaw) : 0.0);
+    put(l.heading, stunt ? std::sin(yaw) : 0.0);
+    put(l.heading + 1, stunt ? std::cos(yaw) : 0.0);
   }
-  if (baseline_)
-    put(Obs::Phase(heading), stunt ? (time_ - trigger_time_) / reference_->duration() : 0.0);
+  if (l.phase >= 0)
+    put(l.phase, stunt ? (time_ - trigger_time_) / reference_->duration() : 0.0);
 
   // privileged state for the critic
   auto priv = [&](int i, double v) {
@@ -374,7 +385,7 @@ void LineRideEnv::SaveState(BinaryWriter& out) const {
   out.Put(stats_.time_out);
   out.Put(stats_.speed_error_sum);
   out.Put(stats_.yaw_rate_error_sum);
-  out.Put(obs_);
+  out.PutArray(obs_.data(), obs_.size());
   out.Put(privileged_);
 }
 
@@ -422,7 +433,7 @@ void LineRideEnv::LoadState(BinaryReader& in) {
   stats_.time_out = in.Get<bool>();
   stats_.speed_error_sum = in.Get<double>();
   stats_.yaw_rate_error_sum = in.Get<double>();
-  obs_ = in.Get<std::array<float, Obs::kMaxSize>>();
+  in.GetArray(obs_.data(), obs_.size());
   privileged_ = in.Get<std::array<float, PrivilegedObs::kSize>>();
   events_.clear();
 }

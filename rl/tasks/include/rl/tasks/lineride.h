@@ -18,34 +18,70 @@
 
 namespace rl {
 
-/// The actor's observation (the paper's 25 numbers, then the optional ones), in this order.
-/// The only place the layout lives.
-struct Obs {
-  static constexpr int kJointPos = 0;     ///< 3: upper-body, lower-body, fork [rad]
-  static constexpr int kJointVel = 3;     ///< 4: the same and the rear wheel [rad/s]
-  static constexpr int kAngVel = 7;       ///< 3: base angular velocity, base frame [rad/s]
-  static constexpr int kGravity = 10;     ///< 3: unit gravity direction, base frame
-  static constexpr int kLastAction = 13;  ///< 4: previous (clipped) policy action
-  static constexpr int kMode = 17;        ///< 1: c, 0 driving, 1 stunt
-  static constexpr int kSpeedCmd = 18;    ///< 1: v_drive [m/s], 0 in stunt mode
-  static constexpr int kYawRateCmd = 19;  ///< 1: omega_drive [rad/s], 0 in stunt mode
-  static constexpr int kPostureCmd = 20;  ///< 2: rho_drive [rad], 0 in stunt mode
-  static constexpr int kStuntPos = 22;    ///< 3: x_stunt, trigger frame [m], 0 in driving mode
-  static constexpr int kSize = 25;        ///< the paper's observation
+/// Where each part of the actor's observation lies: the paper's parts in the paper's order,
+/// sized by the robot (Robot::num_joint_positions() and the rest), then the optional ones.
+/// The only place the layout lives; for the UMV it is the paper's 25 numbers (kUmvObs).
+struct ObsLayout {
+  int num_joint_positions = 0, num_joint_velocities = 0, num_actions = 0, num_posture = 0;
+  int joint_pos = 0;     ///< the observed joint positions [rad] (UMV: upper-body, lower-body, fork)
+  int joint_vel = 0;     ///< the joint velocities [rad/s] (UMV: the same and the rear wheel)
+  int ang_vel = 0;       ///< 3: base angular velocity, base frame [rad/s]
+  int gravity = 0;       ///< 3: unit gravity direction, base frame
+  int last_action = 0;   ///< the previous (clipped) policy action
+  int mode = 0;          ///< 1: c, 0 driving, 1 stunt
+  int speed_cmd = 0;     ///< 1: v_drive [m/s], 0 in stunt mode
+  int yaw_rate_cmd = 0;  ///< 1: omega_drive [rad/s], 0 in stunt mode
+  int posture_cmd = 0;   ///< rho_drive [rad], 0 in stunt mode
+  int stunt_pos = 0;     ///< 3: x_stunt, trigger frame [m], 0 in driving mode
+  int paper_size = 0;    ///< the paper's observation ends here
   /// 2, ours, with task.observations.heading: sin and cos of the base's heading in the
-  /// trigger frame, 0 and 0 in driving mode.
-  static constexpr int kHeading = 25;
-  static constexpr int kMaxSize = 28;
-  /// The observation's size: the paper's 25, the heading when observed, and the WASABI-style
-  /// baseline's phase (LineRides policies never see it).
-  static constexpr int Size(bool heading, bool baseline) {
-    return kSize + (heading ? 2 : 0) + (baseline ? 1 : 0);
+  /// trigger frame, 0 and 0 in driving mode; -1 without.
+  int heading = -1;
+  /// 1, the WASABI-style baseline's (LineRides policies never see it): time since the
+  /// trigger over the reference's duration, 0 in driving mode, the last number; -1 without.
+  int phase = -1;
+  int size = 0;      ///< the observation's size
+  int capacity = 0;  ///< its size with the heading and the phase (the task's storage)
+
+  static constexpr ObsLayout Of(int positions, int velocities, int actions, int posture,
+                                bool with_heading, bool baseline) {
+    ObsLayout l;
+    l.num_joint_positions = positions;
+    l.num_joint_velocities = velocities;
+    l.num_actions = actions;
+    l.num_posture = posture;
+    int i = 0;
+    l.joint_pos = i, i += positions;
+    l.joint_vel = i, i += velocities;
+    l.ang_vel = i, i += 3;
+    l.gravity = i, i += 3;
+    l.last_action = i, i += actions;
+    l.mode = i++;
+    l.speed_cmd = i++;
+    l.yaw_rate_cmd = i++;
+    l.posture_cmd = i, i += posture;
+    l.stunt_pos = i, i += 3;
+    l.paper_size = i;
+    l.capacity = i + 2 + 1;
+    if (with_heading) l.heading = i, i += 2;
+    if (baseline) l.phase = i++;
+    l.size = i;
+    return l;
   }
-  /// Where the baseline's phase goes: time since the trigger over the reference's duration
-  /// (0 in driving mode), the last number.
-  static constexpr int Phase(bool heading) { return heading ? kHeading + 2 : kSize; }
+  /// The same robot's layout with or without the optional parts.
+  constexpr ObsLayout With(bool with_heading, bool baseline) const {
+    return Of(num_joint_positions, num_joint_velocities, num_actions, num_posture, with_heading,
+              baseline);
+  }
+  static ObsLayout Of(const Robot& robot, bool with_heading, bool baseline) {
+    return Of(robot.num_joint_positions(), robot.num_joint_velocities(), robot.num_actions(),
+              robot.num_posture(), with_heading, baseline);
+  }
 };
-static_assert(Obs::Size(true, true) == Obs::kMaxSize && Obs::Phase(true) + 1 == Obs::kMaxSize);
+/// The UMV's (3 observed joint positions, 4 velocities, 4 actions, 2 posture entries).
+inline constexpr ObsLayout kUmvObs = ObsLayout::Of(3, 4, 4, 2, false, false);
+static_assert(kUmvObs.size == 25 && kUmvObs.With(true, true).size == kUmvObs.capacity &&
+              kUmvObs.With(true, true).phase == 27);
 
 /// The critic's extra, privileged observation (the actor never sees it).
 struct PrivilegedObs {
@@ -67,8 +103,8 @@ struct PrivilegedObs {
 /// The left-right mirror of the LineRides observation and action (y -> -y): the fork's
 /// angle, rate and action, the base's roll and yaw rates, gravity's y, the yaw-rate command,
 /// x_stunt's y and the heading's sine change sign; the boing joints and the rear wheel turn
-/// about y and keep theirs. For a robot whose third joint is its steering (the UMV's order).
-MirrorSymmetry LineRidesMirror(bool heading, bool baseline);
+/// about y and keep theirs. For a robot whose third joint and action steer (the UMV's order).
+MirrorSymmetry LineRidesMirror(const ObsLayout& layout);
 
 enum class Mode { kDriving = 0, kStunt = 1 };
 
@@ -128,8 +164,10 @@ class LineRideEnv final : public Env {
               const TaskConfig& config, const LineRideOptions& options = {});
 
   int num_obs() const override {
-    return Obs::Size(config_.observations.heading, baseline_);
+    return layout_.size;
   }
+  /// Where each part of the observation lies (the robot's layout, this task's options).
+  const ObsLayout& obs_layout() const { return layout_; }
   int num_style() const override { return baseline_ ? StyleState::kTransition : 0; }
   bool StyleTransition(std::span<float> out) const override;
   int num_privileged() const override { return PrivilegedObs::kSize; }
@@ -268,7 +306,9 @@ class LineRideEnv final : public Env {
   DrivingTracking tracking_;
   EpisodeStats stats_;
   std::vector<StuntEvent> events_;
-  std::array<float, Obs::kMaxSize> obs_{};
+  ObsLayout layout_;             // the robot's, with this configuration's optional parts
+  std::vector<float> obs_;       // layout_.capacity entries, the observation first
+  std::vector<double> joint_positions_, joint_velocities_;  // the robot's, read each step
   std::array<float, PrivilegedObs::kSize> privileged_{};
 };
 
