@@ -3,7 +3,7 @@
 # 180 degrees. Coordinates as in minihop.yaml (base position in the trigger frame, z up).
 # Every leg is an arc of 1.2 m radius: the UMV's tightest turn (0.7 rad of steering on a
 # 0.8 m wheelbase with 20 degrees of rake) is about 1.0 m, and a bike balancing at low speed
-# needs some room. Points every 15 degrees of heading. threepointturn_wide.yaml draws the same
+# needs some room. Points every 15 degrees of heading. variants/threepointturn_wide.yaml draws the same
 # turn on 1.5 m arcs (trained policies held the fork at its stop on these).
 name: ThreePointTurn
 description: forward-left, back up while turning, forward again, ending turned 180 degrees

@@ -1,5 +1,5 @@
 # ThreePointTurn as a K-turn whose legs never ask for two things in one place.
-# threepointturn_k.yaml's second forward leg runs 0.587 m straight up the line it backed
+# variants/threepointturn_k.yaml's second forward leg runs 0.587 m straight up the line it backed
 # down, then turns left where its first leg ran straight on into the first reversal point:
 # the same position, the same heading and the same forward motion, once to be ridden
 # straight and stopped, once to be turned. A policy sees its position, heading, joint and
@@ -8,7 +8,7 @@
 # backed up again, as its first leg does there (runs/tpt_k4). Here the second forward-left
 # arc starts at the second reversal point: it crosses the first arc once, where both turn
 # left alike, and passes 0.12 m and 23 degrees from the first leg's straight run.
-# The line and keys are threepointturn_k.yaml's up to waypoint 14 (the second reversal
+# The line and keys are variants/threepointturn_k.yaml's up to waypoint 14 (the second reversal
 # point), so a K-turn policy trained on that part carries over; 24 waypoints, 0.294 m apart:
 # the arcs are waypoints 0-8 and 14-22, the reversal points 10 and 14.
 # Headings are the line's (the motion's direction, reversed while backing up).

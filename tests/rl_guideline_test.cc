@@ -197,7 +197,7 @@ TEST(OrientationTest, DistanceAtKnownAngles) {
 const std::vector<std::string> kShipped = {
     "stunts/minihop.yaml",        "stunts/minihop_no_ko.yaml",
     "stunts/largehop.yaml",       "stunts/threepointturn.yaml",
-    "stunts/threepointturn_wide.yaml", "stunts/driftturn.yaml",
+    "stunts/variants/threepointturn_wide.yaml", "stunts/driftturn.yaml",
     "stunts/backflip.yaml"};
 
 double MaxZ(const StuntSpec& s) {
@@ -301,7 +301,7 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
 
   // the same on 1.5 m arcs, with a run-out of 2 waypoint spacings that puts both
   // reversal points on waypoints (8 and 12 of 18)
-  const StuntSpec wide = LoadStunt("stunts/threepointturn_wide.yaml");
+  const StuntSpec wide = LoadStunt("stunts/variants/threepointturn_wide.yaml");
   const double spacing = 6 * 2 * 1.5 * std::sin(7.5 * kDeg) / 8;  // leg 1: 6 chords, 8 spacings
   EXPECT_NEAR(wide.length(), 18 * spacing, 2e-3);
   EXPECT_LT((wide.waypoints[7].p - Vec3(1.5, 1.5, 0)).norm(), 2e-3);     // reverse here
@@ -312,7 +312,7 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
   EXPECT_EQ(wide.key_orientations[2].waypoint, 17);
   // and with a straight run of 2 spacings into and out of each reversal point, which are
   // waypoints 10 and 18 of 26
-  const StuntSpec straight = LoadStunt("stunts/threepointturn_straight.yaml");
+  const StuntSpec straight = LoadStunt("stunts/variants/threepointturn_straight.yaml");
   EXPECT_EQ(straight.waypoints.size(), 26u);
   EXPECT_NEAR(straight.length(), 26 * spacing, 3e-3);
   EXPECT_LT((straight.waypoints[9].p - Vec3(1.5, 1.5 + 2 * spacing, 0)).norm(), 2e-3);
@@ -503,7 +503,7 @@ TEST(LineAliasTest, TheKTurnsSharedLegIsFlaggedAndTheOtherLinesAreNot) {
   // straight on to the reversal point 10; waypoint 16 (1.500, 1.500), entered from 15
   // (1.500, 1.207), turns left. Entry atan(0.038 / 0.291) = 7.4 deg; the third segment
   // goes -y from 10 and along (-0.135, 0.259) from 18: 180 - atan(0.135 / 0.259) = 152.5 deg.
-  const std::vector<LineAlias> k = FindLineAliases(LoadStunt("stunts/threepointturn_k.yaml"));
+  const std::vector<LineAlias> k = FindLineAliases(LoadStunt("stunts/variants/threepointturn_k.yaml"));
   ASSERT_EQ(k.size(), 2u);
   EXPECT_EQ(k[0].first, 7);
   EXPECT_EQ(k[0].second, 15);
@@ -515,17 +515,17 @@ TEST(LineAliasTest, TheKTurnsSharedLegIsFlaggedAndTheOtherLinesAreNot) {
   EXPECT_NEAR(k[1].distance, 0.038, 1e-3);
 
   for (const auto& path : kShipped) EXPECT_TRUE(FindLineAliases(LoadStunt(path)).empty()) << path;
-  for (const char* path : {"stunts/threepointturn_k_apart.yaml", "stunts/threepointturn_keys.yaml",
-                           "stunts/threepointturn_straight.yaml"})
+  for (const char* path : {"stunts/threepointturn_k_apart.yaml", "stunts/variants/threepointturn_keys.yaml",
+                           "stunts/variants/threepointturn_straight.yaml"})
     EXPECT_TRUE(FindLineAliases(LoadStunt(path)).empty()) << path;
 }
 
 TEST(GuidelineCliTest, CheckWarnsOfPassesTheActorCannotTellApart) {
   if (std::getenv("UMV_BINARY") == nullptr) GTEST_SKIP() << "run through ctest";
-  const umv_test::UmvRun r = umv_test::RunUmv("guideline check stunts/threepointturn_k.yaml");
+  const umv_test::UmvRun r = umv_test::RunUmv("guideline check stunts/variants/threepointturn_k.yaml");
   EXPECT_EQ(r.code, 0) << r.err;  // a warning, not an error
-  EXPECT_NE(r.out.find("stunts/threepointturn_k.yaml: ok (26 waypoints"), std::string::npos);
-  EXPECT_NE(r.err.find("warning: stunts/threepointturn_k.yaml: waypoints 8 and 16 are 0.001 m "
+  EXPECT_NE(r.out.find("stunts/variants/threepointturn_k.yaml: ok (26 waypoints"), std::string::npos);
+  EXPECT_NE(r.err.find("warning: stunts/variants/threepointturn_k.yaml: waypoints 8 and 16 are 0.001 m "
                        "apart and the line enters both the same way (7 degrees apart), then "
                        "goes on differently (153 degrees apart"),
             std::string::npos)

@@ -1027,7 +1027,7 @@ TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile)
 // length_start at the curriculum's start to 1 at level 1; keys on cut waypoints go, and so
 // does a sequence whose closing key goes.
 TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
-  const StuntSpec turn = LoadStunt("stunts/threepointturn_straight.yaml");
+  const StuntSpec turn = LoadStunt("stunts/variants/threepointturn_straight.yaml");
   ASSERT_EQ(turn.waypoints.size(), 26u);
   ASSERT_EQ(turn.key_orientations.size(), 3u);
   CurriculumConfig c;
