@@ -22,12 +22,9 @@ namespace {
 using common::FormatNumber;
 
 
-// shipped-file defaults, documented in stunts/README.md
-constexpr double kDefaultMargin = 0.30;        // [m], the paper's value for every stunt
+// a file's defaults (documented in stunts/README.md) are StuntSpec's and KeyOrientation's
+// (rl/guideline.h), and these
 constexpr int kDefaultSamples = 1000;          // dense Hermite samples
-constexpr double kDefaultThresholdDeg = 30.0;  // position-based termination threshold
-constexpr double kDefaultAdvanceDeg = 20.0;    // sequence-based: target met below this
-constexpr double kDefaultToleranceDeg = 6.0;   // sequence-based: allowed growth of theta
 constexpr int kMinWaypoints = 2;
 constexpr int kMaxWaypoints = 200;
 constexpr double kMaxMagnitude = 1e4;         // [m] or [deg]: the largest number a stunt file holds
@@ -402,8 +399,6 @@ class StuntReader {
         CheckKeys(entry, path, {"sequence", "advance_deg", "tolerance_deg"}, "for a sequence");
         KeyOrientation proto;
         proto.kind = KeyOrientationKind::kSequence;
-        proto.advance = kDefaultAdvanceDeg * kDegToRad;
-        proto.tolerance = kDefaultToleranceDeg * kDegToRad;
         if (entry["advance_deg"])
           proto.advance = Angle(entry["advance_deg"], Child(path, "advance_deg"),
                                 "a target is met when the angle to it falls below this");
@@ -451,7 +446,6 @@ class StuntReader {
       last_waypoint = w;
       last_path = path;
       k.waypoint = w - 1;
-      k.threshold = kDefaultThresholdDeg * kDegToRad;
       if (entry["threshold_deg"])
         k.threshold = Angle(entry["threshold_deg"], Child(path, "threshold_deg"),
                             "the episode ends when the angle to the target exceeds this");
@@ -511,7 +505,6 @@ class StuntReader {
     Guideline(root, s);
 
     // margin
-    s.margin = kDefaultMargin;
     if (root["margin"]) {
       s.margin = Number(root["margin"], "margin");
       if (s.margin <= 0.0 || s.margin > 10.0)

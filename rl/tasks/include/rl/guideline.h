@@ -66,14 +66,15 @@ enum class KeyOrientationKind {
   kSequence,  ///< q_j between two position-based ones: tracked in order, by angular progress
 };
 
-/// One key orientation, in the order they appear along the stunt.
+/// One key orientation, in the order they appear along the stunt. The defaults are the stunt
+/// files' (stunts/README.md).
 struct KeyOrientation {
   KeyOrientationKind kind = KeyOrientationKind::kPosition;
   int waypoint = -1;               ///< kPosition: index into StuntSpec::waypoints (0-based)
   Quat q = Quat::Identity();       ///< target base orientation in the trigger frame
-  double threshold = 0.5;          ///< kPosition: terminate when theta > threshold [rad]
-  double advance = 0.35;           ///< kSequence: target met when theta < advance [rad]
-  double tolerance = 0.1;          ///< kSequence: terminate when theta exceeds its running
+  double threshold = 30.0 * kDegToRad;  ///< kPosition: terminate when theta > threshold [rad]
+  double advance = 20.0 * kDegToRad;    ///< kSequence: target met when theta < advance [rad]
+  double tolerance = 6.0 * kDegToRad;   ///< kSequence: terminate when theta exceeds its running
                                    ///< minimum by more than this (noise allowance) [rad]
   Vec3 rpy_deg = Vec3::Zero();     ///< (roll, pitch, yaw) as written in the stunt file [deg],
                                    ///< for display only (q is what counts); from q when the
@@ -86,7 +87,8 @@ struct StuntSpec {
   std::string description;
   std::string source;       ///< the file it came from
   std::vector<Waypoint> waypoints;  ///< p_1..p_n in the trigger frame, d strictly increasing
-  double margin = 0.30;             ///< d_margin: a waypoint is reached within this [m]
+  double margin = 0.30;             ///< d_margin: a waypoint is reached within this [m] (the
+                                    ///< paper's value for every stunt; a file's default)
   std::vector<KeyOrientation> key_orientations;
   DenseCurve dense;                 ///< the dense guideline (for plots and distance metrics)
   double length() const { return waypoints.empty() ? 0.0 : waypoints.back().d; }
