@@ -47,7 +47,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(fastrtps REQUIRED)  # Fast DDS 2.9 (fastcdr comes with it); fastddsgen for idl/
 
-# ---- modules, in the direction of DESIGN.md's arrows -------------------------------------
+# ---- modules, in the direction of their arrows (README.md, "Layout") -------------------------------------
 add_subdirectory(common)      # YAML field tables, atomic writes: below everything
 add_subdirectory(engine)      # ODE, knows nothing of the UMV
 add_subdirectory(umv_model)   # the robot, on engine

@@ -1,4 +1,4 @@
-# service: the DDS evaluation service and its clients (DESIGN.md "DDS"), on rl and idl.
+# service: the DDS evaluation service and its clients (service/README.md), on rl and idl.
 file(GLOB UMV_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(umv_service STATIC ${UMV_SERVICE_SOURCES})
 target_include_directories(umv_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,6 @@
 // Configuration of the LineRides task: episode and modes, driving commands, reward
 // weights, domain randomization, action scaling. Defaults follow the paper's tables
-// (DESIGN.md has the corrected formulas); configs/train.yaml ships the same values.
+// (docs/training.md says what each does); configs/train.yaml ships the same values.
 #pragma once
 
 #include <array>
@@ -193,8 +193,8 @@ struct CurriculumConfig {
   int eval_every = 50;        ///< iterations between those evaluations [-]
 };
 
-/// The WASABI-style baseline's side of the task (rl/wasabi.h; DESIGN.md "WASABI-style
-/// baseline"): the stunt's waypoints become a time-indexed reference, one every interval_s
+/// The WASABI-style baseline's side of the task (rl/wasabi.h; docs/training.md, "The
+/// WASABI-style baseline"): the stunt's waypoints become a time-indexed reference, one every interval_s
 /// after the trigger; stunt mode rewards tracking it and ends a training episode when the
 /// base is farther than the stunt's margin from it.
 struct BaselineTaskConfig {

@@ -1,4 +1,4 @@
-// The WASABI-style baseline (DESIGN.md "WASABI-style baseline"; Li et al. 2023): the
+// The WASABI-style baseline (docs/training.md, "The WASABI-style baseline"; Li et al. 2023): the
 // stunt's guideline as a time-indexed reference, the base-state features its critic
 // compares, and the Wasserstein critic with a gradient penalty on reference samples.
 // The task side (tracking reward, termination) lives in LineRideEnv with task.method

@@ -1,6 +1,6 @@
 // The LineRides task: one policy with a driving mode (joystick commands) and a stunt mode
 // (follow the guideline when triggered), on any rl::Robot. Observation, action, rewards,
-// terminations, modes and domain randomization as in DESIGN.md.
+// terminations, modes and domain randomization: docs/training.md ("The task").
 #pragma once
 
 #include <array>

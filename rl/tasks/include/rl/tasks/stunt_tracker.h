@@ -1,7 +1,7 @@
 // The LineRides stunt-mode logic on base positions and orientations in the trigger frame,
 // with no physics in it: guideline tracking with the margin, traveled-distance early
 // termination, position- and sequence-based key orientations, and the evaluation metrics.
-// Formulas: DESIGN.md ("LineRides rewards and terminations", paper typos corrected).
+// What it computes: docs/training.md ("The task", "Reward terms").
 #pragma once
 
 #include <string>
