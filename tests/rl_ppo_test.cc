@@ -712,12 +712,12 @@ TEST(GaeTest, TimeOutBootstrapsThroughTheRewardTerminationDoesNot) {
     ppo.ProcessEnvStep(rewards[t], dones[t], time_outs[t]);
     v.push_back(values_at(t));
   }
-  ASSERT_EQ(ppo.steps_stored(), 3);
+  ASSERT_EQ(ppo.rollout().step, 3);
   for (int t = 0; t < 3; ++t)
     for (int n = 0; n < n_env; ++n)
-      EXPECT_NEAR(ppo.stored_values()[static_cast<std::size_t>(t * n_env + n)], v[t][n], 1e-6);
+      EXPECT_NEAR(ppo.rollout().values[static_cast<std::size_t>(t * n_env + n)], v[t][n], 1e-6);
   // the time-out step's reward gains gamma V(s); the terminated one's does not
-  const std::span<const float> r = ppo.stored_rewards();
+  const std::span<const float> r = ppo.rollout().rewards;
   EXPECT_FLOAT_EQ(r[0], 1.0f);
   EXPECT_FLOAT_EQ(r[1], 0.5f);
   EXPECT_NEAR(r[2], 2.0 + 0.9 * v[1][0], 1e-6);
@@ -738,8 +738,8 @@ TEST(GaeTest, TimeOutBootstrapsThroughTheRewardTerminationDoesNot) {
     const double expected[3] = {a0, a1, a2};
     for (int t = 0; t < 3; ++t) {
       const auto k = static_cast<std::size_t>(t * n_env + n);
-      EXPECT_NEAR(ppo.advantages()[k], expected[t], 1e-5) << "t " << t << " env " << n;
-      EXPECT_NEAR(ppo.returns()[k], expected[t] + v[t][n], 1e-5) << "t " << t << " env " << n;
+      EXPECT_NEAR(ppo.rollout().advantages[k], expected[t], 1e-5) << "t " << t << " env " << n;
+      EXPECT_NEAR(ppo.rollout().returns[k], expected[t] + v[t][n], 1e-5) << "t " << t << " env " << n;
     }
   }
 }
@@ -772,7 +772,7 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
   double mean_a = 0.0, mean_a2 = 0.0;
   const int total = n_env * c.steps_per_env;
   for (int k = 0; k < total; ++k) {
-    const double a = ppo.advantages()[static_cast<std::size_t>(k)];
+    const double a = ppo.rollout().advantages[static_cast<std::size_t>(k)];
     mean_a += a / total;
     mean_a2 += a * a / total;
   }

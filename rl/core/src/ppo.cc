@@ -146,18 +146,8 @@ Ppo::Ppo(int num_envs, int num_obs, int num_privileged, int num_actions, const P
       std_adam_(num_actions),
       lr_(config.learning_rate),
       max_noise_std_(config.max_noise_std) {
-  KeepLargeBlocksInTheHeap();
-  const auto cap = static_cast<std::size_t>(config.steps_per_env) * static_cast<std::size_t>(num_envs);
-  obs_.resize(cap * static_cast<std::size_t>(num_obs));
-  critic_obs_.resize(cap * static_cast<std::size_t>(num_obs + num_privileged));
-  actions_.resize(cap * static_cast<std::size_t>(num_actions));
-  means_.resize(cap * static_cast<std::size_t>(num_actions));
-  log_probs_.resize(cap);
-  values_.resize(cap);
-  rewards_.resize(cap);
-  dones_.resize(cap);
-  advantages_.resize(cap);
-  returns_.resize(cap);
+  KeepLargeBlocksInTheHeap();  // before the rollout's buffers are allocated
+  rollout_ = RolloutStorage(config.steps_per_env, num_envs, num_obs, num_privileged, num_actions);
 }
 
 void Ppo::SetDistributed(const Communicator& comm, int first_env, std::uint64_t seed) {
@@ -186,7 +176,7 @@ void Ppo::NormalizeInto(std::span<const float> rows, int width, const Normalizer
 
 void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
               std::span<float> actions) {
-  if (step_ >= config_.steps_per_env)
+  if (rollout_.step >= config_.steps_per_env)
     throw std::logic_error("Ppo::Act: the rollout is full; call ComputeReturns and Update");
   const int N = num_envs_, no = model_.num_obs(), nc = model_.num_critic_obs();
   const int na = model_.num_actions(), np = nc - no;
@@ -206,7 +196,7 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
     model_.actor_normalizer.Apply(raw_obs);
     model_.critic_normalizer.Apply(raw_critic);
   }
-  if (step_ == 0) rollout_log_std_ = model_.log_std;
+  if (rollout_.step == 0) rollout_.log_std = model_.log_std;
 
   // batched inference in fixed blocks of columns, spread over the threads (fixed blocks:
   // the same products whatever the thread count, so the same bits)
@@ -237,26 +227,26 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
   const VecF logp = GaussianLogProb(a, mean, model_.log_std);
 
   // store the transition's half that is known now
-  const auto s = static_cast<std::size_t>(step_) * static_cast<std::size_t>(N);
-  std::copy_n(raw_obs.data(), raw_obs.size(), obs_.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(no)));
-  std::copy_n(raw_critic.data(), raw_critic.size(), critic_obs_.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(nc)));
-  std::copy_n(a.data(), a.size(), actions_.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
-  std::copy_n(mean.data(), mean.size(), means_.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
-  std::copy_n(logp.data(), N, log_probs_.begin() + static_cast<std::ptrdiff_t>(s));
-  std::copy_n(value.data(), N, values_.begin() + static_cast<std::ptrdiff_t>(s));
+  const auto s = static_cast<std::size_t>(rollout_.step) * static_cast<std::size_t>(N);
+  std::copy_n(raw_obs.data(), raw_obs.size(), rollout_.obs.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(no)));
+  std::copy_n(raw_critic.data(), raw_critic.size(), rollout_.critic_obs.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(nc)));
+  std::copy_n(a.data(), a.size(), rollout_.actions.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
+  std::copy_n(mean.data(), mean.size(), rollout_.means.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
+  std::copy_n(logp.data(), N, rollout_.log_probs.begin() + static_cast<std::ptrdiff_t>(s));
+  std::copy_n(value.data(), N, rollout_.values.begin() + static_cast<std::ptrdiff_t>(s));
   std::copy_n(a.data(), a.size(), actions.begin());
 }
 
 void Ppo::ProcessEnvStep(std::span<const float> rewards, std::span<const std::uint8_t> dones,
                          std::span<const std::uint8_t> time_outs) {
-  const auto s = static_cast<std::size_t>(step_) * static_cast<std::size_t>(num_envs_);
+  const auto s = static_cast<std::size_t>(rollout_.step) * static_cast<std::size_t>(num_envs_);
   for (std::size_t n = 0; n < static_cast<std::size_t>(num_envs_); ++n) {
     // time-out bootstrapping: the value of the state the episode was cut in
-    const float boot = time_outs[n] ? static_cast<float>(config_.gamma) * values_[s + n] : 0.0f;
-    rewards_[s + n] = rewards[n] + boot;
-    dones_[s + n] = dones[n];
+    const float boot = time_outs[n] ? static_cast<float>(config_.gamma) * rollout_.values[s + n] : 0.0f;
+    rollout_.rewards[s + n] = rewards[n] + boot;
+    rollout_.dones[s + n] = dones[n];
   }
-  ++step_;
+  ++rollout_.step;
 }
 
 void Ppo::ComputeReturns(std::span<const float> obs, std::span<const float> privileged) {
@@ -267,25 +257,25 @@ void Ppo::ComputeReturns(std::span<const float> obs, std::span<const float> priv
   if (config_.normalize_observations) model_.critic_normalizer.Apply(critic_in);
   MatF last;
   model_.critic.Forward(critic_in, last);
-  const auto used = static_cast<std::size_t>(step_) * static_cast<std::size_t>(N);
-  ComputeGae(step_, N, std::span<const float>(rewards_).first(used),
-             std::span<const std::uint8_t>(dones_).first(used),
-             std::span<const float>(values_).first(used),
+  const auto used = static_cast<std::size_t>(rollout_.step) * static_cast<std::size_t>(N);
+  ComputeGae(rollout_.step, N, std::span<const float>(rollout_.rewards).first(used),
+             std::span<const std::uint8_t>(rollout_.dones).first(used),
+             std::span<const float>(rollout_.values).first(used),
              std::span<const float>(last.data(), static_cast<std::size_t>(N)), config_.gamma,
-             config_.lambda, std::span<float>(advantages_).first(used),
-             std::span<float>(returns_).first(used));
+             config_.lambda, std::span<float>(rollout_.advantages).first(used),
+             std::span<float>(rollout_.returns).first(used));
   if (config_.normalize_advantages && used > 1) {
     // over every rank's rollout when data-parallel
     double sums[2] = {0.0, static_cast<double>(used)};
-    for (std::size_t k = 0; k < used; ++k) sums[0] += advantages_[k];
+    for (std::size_t k = 0; k < used; ++k) sums[0] += rollout_.advantages[k];
     if (comm_) comm_->Sum(sums);
     const double mean = sums[0] / sums[1];
     double sq = 0.0;
-    for (std::size_t k = 0; k < used; ++k) sq += (advantages_[k] - mean) * (advantages_[k] - mean);
+    for (std::size_t k = 0; k < used; ++k) sq += (rollout_.advantages[k] - mean) * (rollout_.advantages[k] - mean);
     if (comm_) comm_->Sum(std::span<double>(&sq, 1));
     const double std_dev = std::sqrt(sq / (sums[1] - 1.0)) + 1e-8;
     for (std::size_t k = 0; k < used; ++k)
-      advantages_[k] = static_cast<float>((advantages_[k] - mean) / std_dev);
+      rollout_.advantages[k] = static_cast<float>((rollout_.advantages[k] - mean) / std_dev);
   }
 }
 
@@ -301,17 +291,17 @@ MiniBatch Ppo::Gather(std::span<const int> indices) const {
   b.old_value.resize(B);
   b.advantages.resize(B);
   b.returns.resize(B);
-  b.old_log_std = rollout_log_std_;
+  b.old_log_std = rollout_.log_std;
   for (int j = 0; j < B; ++j) {
     const auto k = static_cast<std::size_t>(indices[static_cast<std::size_t>(j)]);
-    b.obs.col(j) = Eigen::Map<const VecF>(obs_.data() + k * static_cast<std::size_t>(no), no);
-    b.critic_obs.col(j) = Eigen::Map<const VecF>(critic_obs_.data() + k * static_cast<std::size_t>(nc), nc);
-    b.actions.col(j) = Eigen::Map<const VecF>(actions_.data() + k * static_cast<std::size_t>(na), na);
-    b.old_mean.col(j) = Eigen::Map<const VecF>(means_.data() + k * static_cast<std::size_t>(na), na);
-    b.old_log_prob(j) = log_probs_[k];
-    b.old_value(j) = values_[k];
-    b.advantages(j) = advantages_[k];
-    b.returns(j) = returns_[k];
+    b.obs.col(j) = Eigen::Map<const VecF>(rollout_.obs.data() + k * static_cast<std::size_t>(no), no);
+    b.critic_obs.col(j) = Eigen::Map<const VecF>(rollout_.critic_obs.data() + k * static_cast<std::size_t>(nc), nc);
+    b.actions.col(j) = Eigen::Map<const VecF>(rollout_.actions.data() + k * static_cast<std::size_t>(na), na);
+    b.old_mean.col(j) = Eigen::Map<const VecF>(rollout_.means.data() + k * static_cast<std::size_t>(na), na);
+    b.old_log_prob(j) = rollout_.log_probs[k];
+    b.old_value(j) = rollout_.values[k];
+    b.advantages(j) = rollout_.advantages[k];
+    b.returns(j) = rollout_.returns[k];
   }
   if (symmetry_ && config_.symmetry_coef > 0.0) {
     // mirror in raw units: x = x_n sd + m, x' = S x, x'_n = (x' - m) / sd = S x_n + (S - 1) m / sd
@@ -484,7 +474,7 @@ PpoLoss Ppo::EvaluateLoss(const MiniBatch& batch) const {
 }
 
 PpoStats Ppo::Update() {
-  const int total = step_ * num_envs_;
+  const int total = rollout_.step * num_envs_;
   if (total == 0) throw std::logic_error("Ppo::Update: the rollout is empty");
   const int mb = std::max(1, total / config_.mini_batches);
   std::vector<int> indices(static_cast<std::size_t>(total));
@@ -559,7 +549,7 @@ PpoStats Ppo::Update() {
   stats.grad_norm /= u;
   stats.learning_rate = lr_;
   stats.mean_std = model_.log_std.array().exp().mean();
-  step_ = 0;
+  rollout_.step = 0;
   return stats;
 }
 

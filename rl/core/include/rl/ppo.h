@@ -13,6 +13,7 @@
 #include "common/fields.h"
 #include "rl/env.h"
 #include "rl/nn.h"
+#include "rl/rollout.h"
 #include "rl/random.h"
 #include "rl/thread_pool.h"
 
@@ -181,12 +182,8 @@ class Ppo {
   /// Total loss only, for finite differences.
   double LossValue(const MiniBatch& batch) const { return EvaluateLoss(batch).total; }
 
-  /// Rollout storage, time-major (t * num_envs + n); for tests and checkpoints.
-  int steps_stored() const { return step_; }
-  std::span<const float> stored_rewards() const { return rewards_; }
-  std::span<const float> stored_values() const { return values_; }
-  std::span<const float> advantages() const { return advantages_; }
-  std::span<const float> returns() const { return returns_; }
+  /// The rollout stored so far (for tests).
+  const RolloutStorage& rollout() const { return rollout_; }
 
   /// Adam state, for checkpoints.
   Adam& actor_optimizer() { return actor_adam_; }
@@ -206,12 +203,7 @@ class Ppo {
   double lr_;
   double max_noise_std_;
 
-  // rollout storage, time-major; normalized observations
-  int step_ = 0;
-  std::vector<float> obs_, critic_obs_, actions_, means_, log_probs_, values_, rewards_;
-  std::vector<std::uint8_t> dones_;
-  std::vector<float> advantages_, returns_;
-  VecF rollout_log_std_;  // the std during this rollout
+  RolloutStorage rollout_;
 
   // data-parallel training (SetDistributed); none: the single-process path
   const Communicator* comm_ = nullptr;
