@@ -14,6 +14,7 @@
 #include "rl/robots/registry.h"
 #include "rl/robots/umv_robot.h"
 #include "rl/runner.h"
+#include "rl/tasks/curriculum.h"
 #include "rl/tasks/lineride.h"
 #include "rl/tasks/stunt_tracker.h"
 #include "rl/thread_pool.h"
@@ -1003,7 +1004,7 @@ TEST(LineRideEnvTest, TriggerMaxWaitStartsADueStuntWhoseGateStaysShut) {
 
 TEST(CurriculumTest, StuntAtLevelWidensMarginAndThresholdsLinearlyBackToTheFile) {
   const StuntSpec turn = LoadStunt("stunts/threepointturn.yaml");
-  CurriculumConfig c;
+  rl::CurriculumConfig c;
   c.height_start = 0.4;
   c.margin_start = 2.0;
   c.threshold_start = 1.5;
@@ -1030,7 +1031,7 @@ TEST(CurriculumTest, StuntAtLevelCutsTheStuntToLengthStartAndGrowsItBack) {
   const StuntSpec turn = LoadStunt("stunts/variants/threepointturn_straight.yaml");
   ASSERT_EQ(turn.waypoints.size(), 26u);
   ASSERT_EQ(turn.key_orientations.size(), 3u);
-  CurriculumConfig c;
+  rl::CurriculumConfig c;
   c.height_start = 0.4;
   c.length_start = 0.4;
   const StuntSpec start = StuntAtLevel(turn, c, 0.4);  // ceil(26 x 0.4) = ceil(10.4)
@@ -1517,3 +1518,44 @@ TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
 
 }  // namespace
 }  // namespace rl
+
+// rl::Curriculum, by hand: windows of 10 stunts, promote at 80%, demote below 30% as far as
+// height_min; steps of 0.1 reach exactly 1 (not 0.9999999999999999), where nothing moves it
+TEST(CurriculumTest, WindowsPromoteAndDemoteWithinTheirBounds) {
+  rl::CurriculumConfig c;
+  c.height_start = 0.4;
+  c.height_step = 0.1;
+  c.window = 10;
+  c.promote_at = 0.8;
+  c.demote_below = 0.3;
+  c.height_min = 0.25;
+  rl::Curriculum k(c);
+  EXPECT_DOUBLE_EQ(k.level(), 0.4);
+  EXPECT_FALSE(k.AddStunts(6, 6));  // the window is not full yet
+  EXPECT_FALSE(k.AddStunts(4, 1));  // 7 of 10: neither
+  EXPECT_DOUBLE_EQ(k.level(), 0.4);
+  EXPECT_TRUE(k.AddStunts(10, 2));  // 2 of 10: one step back
+  EXPECT_NEAR(k.level(), 0.3, 1e-12);
+  EXPECT_TRUE(k.AddStunts(10, 0));
+  EXPECT_EQ(k.level(), 0.25);  // height_min, not 0.2
+  EXPECT_FALSE(k.AddStunts(10, 0));  // the floor
+  EXPECT_EQ(k.level(), 0.25);
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(k.AddStunts(10, 8)) << i;
+  EXPECT_EQ(k.level(), 1.0);  // not 0.9999999999999999
+  EXPECT_TRUE(k.done());
+  EXPECT_FALSE(k.AddStunts(10, 0));
+  EXPECT_FALSE(k.AddEvaluation(0.0));
+  EXPECT_EQ(k.level(), 1.0);
+  EXPECT_EQ(k.window_triggered(), 0);
+
+  // on evaluations: every eval_every iterations, the rate alone decides
+  c.eval_episodes = 5;
+  c.eval_every = 50;
+  rl::Curriculum e(c);
+  EXPECT_TRUE(e.evaluates());
+  EXPECT_FALSE(e.EvaluationDue(49));
+  EXPECT_TRUE(e.EvaluationDue(100));
+  EXPECT_FALSE(e.AddEvaluation(0.5));
+  EXPECT_TRUE(e.AddEvaluation(0.8));
+  EXPECT_NEAR(e.level(), 0.5, 1e-12);
+}

@@ -234,9 +234,9 @@ void OnPolicyRunner::SaveCheckpoint(const std::string& path) const {
   PutAdam(p, ppo_->std_optimizer());
   p.Put(ppo_->learning_rate());
   p.Put(ppo_->rng().state());
-  p.Put(level_);
-  p.Put(window_triggered_);
-  p.Put(window_succeeded_);
+  p.Put(curriculum_.level());
+  p.Put(curriculum_.window_triggered());
+  p.Put(curriculum_.window_succeeded());
   p.Put<bool>(critic_ != nullptr);
   if (critic_) {
     p.PutVector(std::vector<float>(critic_->mlp().params().begin(), critic_->mlp().params().end()));
@@ -330,9 +330,9 @@ void OnPolicyRunner::ReadTrainingState(BinaryReader& p, const std::string& path,
   GetAdam(p, ppo_->std_optimizer());
   ppo_->set_learning_rate(p.Get<double>());
   ppo_->rng().set_state(p.Get<std::array<std::uint64_t, 4>>());
-  level_ = p.Get<double>();
-  window_triggered_ = p.Get<int>();
-  window_succeeded_ = p.Get<int>();
+  const double level = p.Get<double>();
+  const int window_triggered = p.Get<int>();
+  curriculum_.Restore(level, window_triggered, p.Get<int>());
   if (p.Get<bool>() != (critic_ != nullptr))
     throw std::invalid_argument("the checkpoint's task.method differs from this run's");
   if (critic_) {

@@ -89,6 +89,7 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
       stunt_file_(stunt_file),
       dir_(dir),
       stunt_(std::make_shared<const StuntSpec>(LoadStunt(stunt_file))),
+      curriculum_(config.task.curriculum),
       params_(params) {
   const auto& r = config_.runner;
   LineRideOptions options;
@@ -119,8 +120,7 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
     ppo_->SetSymmetry(*mirror);
   }
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
-  level_ = config_.task.curriculum.height_start;
-  envs_->SetDifficulty(level_);
+  envs_->SetDifficulty(curriculum_.level());
   if (IsBaseline(config_.task)) {
     policy_dt_ = static_cast<const LineRideEnv&>(envs_->env(0)).robot().policy_dt();
     critic_rng_.Seed(DeriveSeed(static_cast<std::uint64_t>(r.seed), 0xC7));
@@ -133,21 +133,18 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
   fs::create_directories(dir_);
 }
 
-// promotes the curriculum level after a window of stunts that succeeded often enough; each window
-// starts afresh, so the rate is that of the current level. With curriculum.eval_episodes the
-// rate is instead that of an evaluation (umv eval's protocol, the mean action, no exploration
-// noise) every eval_every iterations, on seeds of its own.
+// the curriculum's rule (rl/tasks/curriculum.h) on this iteration's stunts, or on an
+// evaluation when one is due: umv eval's protocol (the mean action, no exploration noise) on
+// seeds of its own
 void OnPolicyRunner::UpdateCurriculum(IterationLog& log) {
-  const CurriculumConfig& c = config_.task.curriculum;
-  if (level_ >= 1.0) return;
-  if (c.eval_episodes > 0) {
-    if (iteration_ % c.eval_every != 0) return;
+  bool changed = false;
+  if (curriculum_.EvaluationDue(iteration_)) {
     EvalConfig e;
-    e.episodes = c.eval_episodes;
+    e.episodes = config_.task.curriculum.eval_episodes;
     e.seed = DeriveSeed(static_cast<std::uint64_t>(config_.runner.seed), 0xEC,
                         static_cast<std::uint64_t>(iteration_));
     e.threads = config_.runner.threads;
-    e.level = level_;
+    e.level = curriculum_.level();
     // data-parallel: the episodes are spread over the ranks and rank 0 alone has the result
     double rate[1] = {Evaluate(ExportPolicy(), *stunt_, config_.task, params_, e).success_rate};
     if (comm_.distributed()) {
@@ -155,33 +152,15 @@ void OnPolicyRunner::UpdateCurriculum(IterationLog& log) {
       comm_.Sum(rate);
     }
     log.curriculum_eval = rate[0];
-    if (rate[0] >= c.promote_at) Promote();
-    else if (rate[0] < c.demote_below) Demote();
-    return;
+    changed = curriculum_.AddEvaluation(rate[0]);
+  } else if (!curriculum_.evaluates()) {
+    changed = curriculum_.AddStunts(log.stunts_triggered, log.stunts_succeeded);
   }
-  window_triggered_ += log.stunts_triggered;
-  window_succeeded_ += log.stunts_succeeded;
-  if (window_triggered_ < c.window) return;
-  if (window_succeeded_ >= c.promote_at * window_triggered_) Promote();
-  else if (window_succeeded_ < c.demote_below * window_triggered_) Demote();
-  window_triggered_ = window_succeeded_ = 0;
-}
-
-void OnPolicyRunner::Promote() {
-  const double higher = level_ + config_.task.curriculum.height_step;
-  SetLevel(higher > 1.0 - 1e-9 ? 1.0 : higher);  // 0.4 + 6 x 0.1 is 0.9999999999999999
-}
-
-void OnPolicyRunner::Demote() {
-  const CurriculumConfig& c = config_.task.curriculum;
-  const double floor = c.height_min > 0.0 ? std::min(c.height_min, c.height_start) : c.height_start;
-  const double lower = std::max(floor, level_ - c.height_step);
-  if (lower < level_) SetLevel(lower);
+  if (changed) SetLevel(curriculum_.level());
 }
 
 void OnPolicyRunner::SetLevel(double level) {
-  level_ = level;
-  envs_->SetDifficulty(level_);
+  envs_->SetDifficulty(level);
   if (critic_) BuildReference();
 }
 
@@ -242,7 +221,7 @@ IterationLog OnPolicyRunner::RunIteration() {
   log.steps_per_s = static_cast<double>(steps) / (log.collect_s + log.update_s);
   FinishMeans(driving_steps, log);
   UpdateCurriculum(log);
-  log.curriculum_level = level_;
+  log.curriculum_level = curriculum_.level();
   log.comm_s = comm_.comm_seconds() - comm_s0;
   log.comm_bytes = comm_.comm_bytes() - comm_b0;
   return log;
@@ -326,7 +305,7 @@ void OnPolicyRunner::Learn(const std::atomic<bool>* stop,
 
 // the reference transitions of the stunt at the current curriculum level
 void OnPolicyRunner::BuildReference() {
-  const StuntSpec at_level = StuntAtLevel(*stunt_, config_.task.curriculum, level_);
+  const StuntSpec at_level = StuntAtLevel(*stunt_, config_.task.curriculum, curriculum_.level());
   reference_transitions_ =
       TimeIndexedReference(at_level, config_.task.wasabi.interval_s).Transitions(policy_dt_);
 }

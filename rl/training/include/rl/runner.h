@@ -16,6 +16,7 @@
 #include "rl/guideline.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
+#include "rl/tasks/curriculum.h"
 #include "rl/train_config.h"
 #include "rl/vec_env.h"
 #include "rl/wasabi.h"
@@ -82,7 +83,7 @@ class OnPolicyRunner {
   int last_checkpoint() const { return last_checkpoint_; }
   std::int64_t env_steps() const { return env_steps_; }
   /// The curriculum level (1 without a curriculum, or at its end).
-  double curriculum_level() const { return level_; }
+  double curriculum_level() const { return curriculum_.level(); }
   const TrainConfig& config() const { return config_; }
   Ppo& ppo() { return *ppo_; }
   VecEnv& envs() { return *envs_; }
@@ -99,16 +100,12 @@ class OnPolicyRunner {
   mutable int last_checkpoint_ = -1;
   std::int64_t env_steps_ = 0;
   std::vector<float> actions_;
-  // curriculum: the level and the stunts counted in the current window
-  double level_ = 1.0;
-  int window_triggered_ = 0, window_succeeded_ = 0;
+  Curriculum curriculum_;  // the level and the stunts counted in the current window
   umv::UmvParams params_;  // of the environments, for the curriculum's evaluations
   void UpdateCurriculum(IterationLog& log);
   // which environments may trigger the stunt in the coming iteration (the driving phase and
   // runner.driving_share); true when none may
   bool ApplyDrivingPhase();
-  void Promote();
-  void Demote();
   void SetLevel(double level);
   void ReadCheckpoint(const std::string& path, bool networks_only);
   // the checkpoint's networks, their normalizers and the action std (ReadCheckpoint's parts)
