@@ -74,13 +74,14 @@ LineRideEnv::LineRideEnv(std::unique_ptr<Robot> robot, std::shared_ptr<const Stu
   // the observation takes the robot's sizes; the action mapping (task.actions' four scales)
   // and the driving command's posture (two entries) are the UMV's
   if (robot_->num_actions() != 4 || robot_->num_posture() != 2 ||
-      robot_->num_joint_positions() < 3)
+      robot_->num_joint_positions() < 3 || robot_->num_joint_velocities() < 3)
     throw std::invalid_argument(
         "LineRideEnv: the task maps 4 actions (task.actions.scale_*) and a 2-entry posture "
         "command, and mirrors the third joint (the steering); this robot has " +
         std::to_string(robot_->num_actions()) + " actions, " +
         std::to_string(robot_->num_posture()) + " posture entries and " +
-        std::to_string(robot_->num_joint_positions()) + " observed joints");
+        std::to_string(robot_->num_joint_positions()) + " observed joint positions and " +
+        std::to_string(robot_->num_joint_velocities()) + " velocities");
   ValidateTaskConfig(config_, "task configuration");
   robot_->DefaultTargets(default_targets_);
   ApplyLevel(1.0);  // the stunt as the file has it (and the baseline's reference of it)
