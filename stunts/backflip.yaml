@@ -1,8 +1,9 @@
 # Backflip: a backward flip while moving forward. The guideline is the base path of the
 # two-mass model's optimal backflip (umv guideline trajopt, trajopt/) within the UMV's
-# limits: ride in at 1.5 m/s while the boing crouches, push off (lift-off about 1.17 m in,
-# near waypoint 5), turn over backward in 0.59 s of flight (apex 0.93 m above the start),
-# land 2.24 m ahead (near waypoint 14) and roll on 0.4 m. Made by
+# limits (the lower-body joint's 200 N m): ride in at 1.5 m/s while the boing crouches, push
+# off (lift-off about 1.27 m in, at waypoint 5), turn over backward in 0.58 s of flight
+# (apex 0.92 m above the start), land 2.40 m ahead (near waypoint 14) and roll on 0.4 m.
+# Made by
 #   umv guideline trajopt --config configs/backflip_trajopt.yaml --out stunts/backflip.csv \
 #       --plot stunts/backflip_trajopt.svg
 # The base pitches backward (nose up) all the way round: upright before the push-off, then

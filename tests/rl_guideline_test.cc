@@ -352,7 +352,7 @@ TEST(ShippedStuntsTest, AllLoadWithTheirKeyFigures) {
     EXPECT_NEAR(k.tolerance, 8 * kDeg, 1e-12);
     EXPECT_EQ(k.rpy_deg.y(), 90.0 * j);  // as written, for display
   }
-  EXPECT_NEAR(MaxZ(flip), 0.926, 1e-3);  // backflip.csv: the trajectory optimizer's apex
+  EXPECT_NEAR(MaxZ(flip), 0.915, 1e-3);  // backflip.csv: the trajectory optimizer's apex (200 N m)
 }
 
 // Runs the umv binary (path from CTest's UMV_BINARY); returns exit code, stdout and stderr.
@@ -366,7 +366,7 @@ TEST(GuidelineCliTest, ShippedFilesPassCheck) {
   EXPECT_NE(r.out.find("stunts/minihop.yaml: ok (16 waypoints, 1.885 m, 1 key orientations)\n"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 3.932 m, 5 key orientations)\n"),
+  EXPECT_NE(r.out.find("stunts/backflip.yaml: ok (16 waypoints, 4.054 m, 5 key orientations)\n"),
             std::string::npos)
       << r.out;
   for (const auto& path : kShipped) EXPECT_NE(r.out.find(path + ": ok ("), std::string::npos);
