@@ -262,6 +262,28 @@ class StuntReader {
     return pts;
   }
 
+  // a hermite guideline's dense curve: its points, tangents and sample count
+  DenseCurve HermiteCurve(const YAML::Node& g, const std::vector<Vec3>& pts) const {
+    HermiteChain chain;
+    chain.points = pts;
+    if (!g["tangents"])
+      Fail("guideline.tangents", "missing; give one tangent [dx, dy, dz] per point");
+    chain.tangents = PointList(g["tangents"], "guideline.tangents");
+    if (chain.tangents.size() != pts.size())
+      Fail("guideline.tangents", std::to_string(chain.tangents.size()) + " tangents for " +
+                                     std::to_string(pts.size()) +
+                                     " points; give one tangent per point");
+    int samples = kDefaultSamples;
+    if (g["samples"]) {
+      samples = WholeNumber(g["samples"], "guideline.samples");
+      if (samples < kMinSamples || samples > kMaxSamples)
+        Fail("guideline.samples", std::to_string(samples) + " is out of range [" +
+                                      std::to_string(kMinSamples) + ", " +
+                                      std::to_string(kMaxSamples) + "] (1000 is typical)");
+    }
+    return SampleHermite(chain, samples);
+  }
+
   // the guideline section: dense curve and waypoints
   void Guideline(const YAML::Node& root, StuntSpec& s) const {
     const YAML::Node g = root["guideline"];
@@ -300,24 +322,7 @@ class StuntReader {
     // the dense curve
     bool resample = true;
     if (type == "hermite") {
-      HermiteChain chain;
-      chain.points = pts;
-      if (!g["tangents"])
-        Fail("guideline.tangents", "missing; give one tangent [dx, dy, dz] per point");
-      chain.tangents = PointList(g["tangents"], "guideline.tangents");
-      if (chain.tangents.size() != pts.size())
-        Fail("guideline.tangents", std::to_string(chain.tangents.size()) + " tangents for " +
-                                       std::to_string(pts.size()) +
-                                       " points; give one tangent per point");
-      int samples = kDefaultSamples;
-      if (g["samples"]) {
-        samples = WholeNumber(g["samples"], "guideline.samples");
-        if (samples < kMinSamples || samples > kMaxSamples)
-          Fail("guideline.samples", std::to_string(samples) + " is out of range [" +
-                                        std::to_string(kMinSamples) + ", " +
-                                        std::to_string(kMaxSamples) + "] (1000 is typical)");
-      }
-      s.dense = SampleHermite(chain, samples);
+      s.dense = HermiteCurve(g, pts);
     } else {
       s.dense = PolylineCurve(pts);
       if (type == "points" && g["resample"]) resample = Bool(g["resample"], "guideline.resample");
@@ -377,6 +382,36 @@ class StuntReader {
     k.q = QuatFromRollPitchYawDeg(k.rpy_deg.x(), k.rpy_deg.y(), k.rpy_deg.z());
   }
 
+  // a sequence entry of key_orientations: its orientations share advance and tolerance
+  void SequenceEntry(const YAML::Node& entry, const std::string& path, StuntSpec& s) const {
+    CheckKeys(entry, path, {"sequence", "advance_deg", "tolerance_deg"}, "for a sequence");
+    KeyOrientation proto;
+    proto.kind = KeyOrientationKind::kSequence;
+    if (entry["advance_deg"])
+      proto.advance = Angle(entry["advance_deg"], Child(path, "advance_deg"),
+                            "a target is met when the angle to it falls below this");
+    if (entry["tolerance_deg"])
+      proto.tolerance = Angle(entry["tolerance_deg"], Child(path, "tolerance_deg"),
+                              "the angle to the target may grow this much before the "
+                              "episode ends");
+    const std::string sp = Child(path, "sequence");
+    const YAML::Node seq = entry["sequence"];
+    if (!seq.IsSequence() || seq.size() == 0)
+      Fail(sp,
+           "expected a list of orientations such as [{pitch_deg: 90}, {pitch_deg: 180}], "
+           "got " +
+               (seq.IsSequence() ? std::string("an empty list") : Describe(seq)));
+    for (std::size_t j = 0; j < seq.size(); ++j) {
+      const std::string op = Item(sp, j);
+      ExpectMap(seq[j], op, "{pitch_deg: 90}");
+      CheckKeys(seq[j], op, {"roll_deg", "pitch_deg", "yaw_deg", "quaternion"},
+                "in a sequence");
+      KeyOrientation k = proto;
+      Orientation(seq[j], op, k);
+      s.key_orientations.push_back(k);
+    }
+  }
+
   // the key_orientations list: position-based entries and sequences between them
   void KeyOrientations(const YAML::Node& root, StuntSpec& s) const {
     const YAML::Node list = root["key_orientations"];
@@ -395,33 +430,7 @@ class StuntReader {
       if (entry["waypoint"] && entry["sequence"])
         Fail(path, "give either waypoint (position-based) or sequence (sequence-based), not both");
       if (entry["sequence"]) {
-        // a sequence: its orientations share advance and tolerance
-        CheckKeys(entry, path, {"sequence", "advance_deg", "tolerance_deg"}, "for a sequence");
-        KeyOrientation proto;
-        proto.kind = KeyOrientationKind::kSequence;
-        if (entry["advance_deg"])
-          proto.advance = Angle(entry["advance_deg"], Child(path, "advance_deg"),
-                                "a target is met when the angle to it falls below this");
-        if (entry["tolerance_deg"])
-          proto.tolerance = Angle(entry["tolerance_deg"], Child(path, "tolerance_deg"),
-                                  "the angle to the target may grow this much before the "
-                                  "episode ends");
-        const std::string sp = Child(path, "sequence");
-        const YAML::Node seq = entry["sequence"];
-        if (!seq.IsSequence() || seq.size() == 0)
-          Fail(sp,
-               "expected a list of orientations such as [{pitch_deg: 90}, {pitch_deg: 180}], "
-               "got " +
-                   (seq.IsSequence() ? std::string("an empty list") : Describe(seq)));
-        for (std::size_t j = 0; j < seq.size(); ++j) {
-          const std::string op = Item(sp, j);
-          ExpectMap(seq[j], op, "{pitch_deg: 90}");
-          CheckKeys(seq[j], op, {"roll_deg", "pitch_deg", "yaw_deg", "quaternion"},
-                    "in a sequence");
-          KeyOrientation k = proto;
-          Orientation(seq[j], op, k);
-          s.key_orientations.push_back(k);
-        }
+        SequenceEntry(entry, path, s);
         is_sequence.push_back(true);
         continue;
       }
