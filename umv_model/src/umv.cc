@@ -65,27 +65,24 @@ void UmvSim::Build() {
   auto& w = *world_;
 
   // materials
-  Layout materials;
-  materials.front_tyre = w.AddMaterial("front_tyre");
-  materials.rear_tyre = w.AddMaterial("rear_tyre");
-  materials.body = w.AddMaterial("body");
-  w.SetContactMaterial(materials.front_tyre, engine::World::kGroundMaterial,
-                       params_.contact.front_tyre);
-  w.SetContactMaterial(materials.rear_tyre, engine::World::kGroundMaterial,
-                       params_.contact.rear_tyre);
-  w.SetContactMaterial(materials.body, engine::World::kGroundMaterial, params_.contact.body);
+  Layout l = ReferenceLayout();
+  l.front_tyre = w.AddMaterial("front_tyre");
+  l.rear_tyre = w.AddMaterial("rear_tyre");
+  l.body = w.AddMaterial("body");
+  w.SetContactMaterial(l.front_tyre, engine::World::kGroundMaterial, params_.contact.front_tyre);
+  w.SetContactMaterial(l.rear_tyre, engine::World::kGroundMaterial, params_.contact.rear_tyre);
+  w.SetContactMaterial(l.body, engine::World::kGroundMaterial, params_.contact.body);
 
-  const Layout l = ReferenceLayout(materials);
   AddBodies(l);
   AddJoints(l);
   // one pass through the reset path so that a fresh world and a reset one share bits
   Reset();
 }
 
-UmvSim::Layout UmvSim::ReferenceLayout(const Layout& materials) {
+UmvSim::Layout UmvSim::ReferenceLayout() {
   const auto& g = params_.geometry;
   const auto& m = params_.mass;
-  Layout l = materials;
+  Layout l;
   // key points of the reference pose (model frame: x forward, z up, ground midpoint)
   const double R = g.wheel_radius;
   l.rear_axle = Vec3(-0.5 * g.wheelbase, 0, R);

@@ -252,6 +252,63 @@ EpisodeOutcome GetOutcome(BinaryReader& r) {
   return o;
 }
 
+// one stunt's end into the sums: its failure by reason and waypoint, or its metrics
+void AddStuntEnd(const StuntSpec& stunt, const StuntEvent& e, EvalResult& r) {
+  if (e.type == StuntEvent::Type::kFailed) {
+    ++r.failures[std::string(StuntFailureName(e.failure))];
+    // the goal of the moment (the key's waypoint for a key-orientation failure)
+    const int goal = e.failure == StuntFailure::kKeyOrientation
+                         ? stunt.key_orientations[static_cast<std::size_t>(e.key)].waypoint
+                         : e.waypoint;
+    if (goal >= 0) ++r.failures_by_waypoint[goal + 1];
+    ++r.failed_measured;
+    r.failed_mean_apex_height += e.metrics.apex_height;
+    r.failed_mean_final_yaw_deg += e.metrics.final_yaw_deg;
+    r.failed_mean_pitch_rotation_deg += e.metrics.pitch_rotation_deg;
+    return;
+  }
+  const StuntMetrics& m = e.metrics;
+  r.mean_apex_height += m.apex_height;
+  r.mean_airborne_length += m.airborne_length;
+  r.mean_duration += m.duration;
+  r.mean_guideline_distance += m.mean_distance;
+  r.mean_final_yaw_deg += m.final_yaw_deg;
+  r.mean_pitch_rotation_deg += m.pitch_rotation_deg;
+  r.mean_rear_slip_max += m.rear_slip_max;
+  r.mean_rear_slip_distance += m.rear_slip_distance;
+  r.mean_rear_slip_angle_max_deg += m.rear_slip_angle_max_deg;
+  r.max_guideline_distance = std::max(r.max_guideline_distance, m.max_distance);
+  if (m.pitch_at_15cm_valid) {
+    r.min_pitch_at_15cm_deg =
+        r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::min(r.min_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
+    r.max_pitch_at_15cm_deg =
+        r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::max(r.max_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
+    r.mean_pitch_at_15cm_deg += m.pitch_at_15cm_deg;
+    ++r.pitch_samples;
+  }
+}
+
+// sums to means
+void FinishMeans(int driving_steps, double speed_error, double yaw_error, EvalResult& r) {
+  if (r.successes > 0)
+    for (double* mean : {&r.mean_apex_height, &r.mean_airborne_length, &r.mean_duration,
+                         &r.mean_guideline_distance, &r.mean_final_yaw_deg,
+                         &r.mean_pitch_rotation_deg, &r.mean_rear_slip_max,
+                         &r.mean_rear_slip_distance, &r.mean_rear_slip_angle_max_deg})
+      *mean /= r.successes;
+  if (r.failed_measured > 0)
+    for (double* mean : {&r.failed_mean_apex_height, &r.failed_mean_final_yaw_deg,
+                         &r.failed_mean_pitch_rotation_deg})
+      *mean /= r.failed_measured;
+  if (r.pitch_samples > 0) r.mean_pitch_at_15cm_deg /= r.pitch_samples;
+  r.success_rate = r.attempts > 0 ? static_cast<double>(r.successes) / r.attempts : 0.0;
+  r.mean_score = static_cast<double>(r.successes) / std::max(1, r.episodes);
+  if (driving_steps > 0) {
+    r.mean_speed_error = speed_error / driving_steps;
+    r.mean_yaw_rate_error = yaw_error / driving_steps;
+  }
+}
+
 }  // namespace
 
 std::vector<DrivingLeg> DefaultDrivingSequence() {
@@ -353,67 +410,6 @@ std::string DrivingEvalResult::ToJson(const std::string& policy) const {
                          {"falls", l.falls}});
   return j.dump(2) + "\n";
 }
-
-namespace {
-
-// one stunt's end into the sums: its failure by reason and waypoint, or its metrics
-void AddStuntEnd(const StuntSpec& stunt, const StuntEvent& e, EvalResult& r) {
-  if (e.type == StuntEvent::Type::kFailed) {
-    ++r.failures[std::string(StuntFailureName(e.failure))];
-    // the goal of the moment (the key's waypoint for a key-orientation failure)
-    const int goal = e.failure == StuntFailure::kKeyOrientation
-                         ? stunt.key_orientations[static_cast<std::size_t>(e.key)].waypoint
-                         : e.waypoint;
-    if (goal >= 0) ++r.failures_by_waypoint[goal + 1];
-    ++r.failed_measured;
-    r.failed_mean_apex_height += e.metrics.apex_height;
-    r.failed_mean_final_yaw_deg += e.metrics.final_yaw_deg;
-    r.failed_mean_pitch_rotation_deg += e.metrics.pitch_rotation_deg;
-    return;
-  }
-  const StuntMetrics& m = e.metrics;
-  r.mean_apex_height += m.apex_height;
-  r.mean_airborne_length += m.airborne_length;
-  r.mean_duration += m.duration;
-  r.mean_guideline_distance += m.mean_distance;
-  r.mean_final_yaw_deg += m.final_yaw_deg;
-  r.mean_pitch_rotation_deg += m.pitch_rotation_deg;
-  r.mean_rear_slip_max += m.rear_slip_max;
-  r.mean_rear_slip_distance += m.rear_slip_distance;
-  r.mean_rear_slip_angle_max_deg += m.rear_slip_angle_max_deg;
-  r.max_guideline_distance = std::max(r.max_guideline_distance, m.max_distance);
-  if (m.pitch_at_15cm_valid) {
-    r.min_pitch_at_15cm_deg =
-        r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::min(r.min_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
-    r.max_pitch_at_15cm_deg =
-        r.pitch_samples == 0 ? m.pitch_at_15cm_deg : std::max(r.max_pitch_at_15cm_deg, m.pitch_at_15cm_deg);
-    r.mean_pitch_at_15cm_deg += m.pitch_at_15cm_deg;
-    ++r.pitch_samples;
-  }
-}
-
-// sums to means
-void FinishMeans(int driving_steps, double speed_error, double yaw_error, EvalResult& r) {
-  if (r.successes > 0)
-    for (double* mean : {&r.mean_apex_height, &r.mean_airborne_length, &r.mean_duration,
-                         &r.mean_guideline_distance, &r.mean_final_yaw_deg,
-                         &r.mean_pitch_rotation_deg, &r.mean_rear_slip_max,
-                         &r.mean_rear_slip_distance, &r.mean_rear_slip_angle_max_deg})
-      *mean /= r.successes;
-  if (r.failed_measured > 0)
-    for (double* mean : {&r.failed_mean_apex_height, &r.failed_mean_final_yaw_deg,
-                         &r.failed_mean_pitch_rotation_deg})
-      *mean /= r.failed_measured;
-  if (r.pitch_samples > 0) r.mean_pitch_at_15cm_deg /= r.pitch_samples;
-  r.success_rate = r.attempts > 0 ? static_cast<double>(r.successes) / r.attempts : 0.0;
-  r.mean_score = static_cast<double>(r.successes) / std::max(1, r.episodes);
-  if (driving_steps > 0) {
-    r.mean_speed_error = speed_error / driving_steps;
-    r.mean_yaw_rate_error = yaw_error / driving_steps;
-  }
-}
-
-}  // namespace
 
 EvalResult Evaluate(const Policy& policy, const StuntSpec& stunt, const TaskConfig& task,
                     const umv::UmvParams& params, const EvalConfig& config) {

@@ -28,8 +28,7 @@ bool Curriculum::Decide(bool promote, bool demote) {
   } else if (demote) {
     const CurriculumConfig& c = config_;
     const double floor = c.height_min > 0.0 ? std::min(c.height_min, c.height_start) : c.height_start;
-    level_ = std::max(floor, level_ - c.height_step);
-    level_ = std::min(level_, before);
+    level_ = std::min(before, std::max(floor, level_ - c.height_step));  // never up
   }
   return level_ != before;
 }

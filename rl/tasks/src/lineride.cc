@@ -203,9 +203,7 @@ void LineRideEnv::DrivingStep(const BaseState& b, EnvStep& out) {
   const double dp0 = posture[0] - command_.posture[0], dp1 = posture[1] - command_.posture[1];
   tracking_ = DrivingTracking{dv, dw, {dp0, dp1}};
   RewardInputs in{config_.rewards, *robot_, b};
-  in.speed_error = dv;
-  in.yaw_rate_error = dw;
-  in.posture_error = {dp0, dp1};
+  in.tracking = tracking_;
   in.track_stand = command_.speed == 0.0 && command_.yaw_rate == 0.0;
   in.backward = command_.speed < 0.0;
   AddRewardTerms(RewardPhase::kDriving, in, dt_, terms_);

@@ -17,21 +17,21 @@ double Width(bool applies, double own, double usual) { return applies && own > 0
 double SpeedTracking(const RewardInputs& in, double w) {
   const RewardConfig& c = in.weights;
   const double sv =
-      in.speed_error / Width(in.backward, c.backward_speed_sigma,
+      in.tracking.speed_error / Width(in.backward, c.backward_speed_sigma,
                              Width(in.track_stand, c.track_stand_speed_sigma, c.speed_tracking_sigma));
   return w * std::exp(-sv * sv);
 }
 
 double YawRateTracking(const RewardInputs& in, double w) {
   const RewardConfig& c = in.weights;
-  const double sw = in.yaw_rate_error /
+  const double sw = in.tracking.yaw_rate_error /
                     Width(in.track_stand, c.track_stand_yaw_rate_sigma, c.yaw_rate_tracking_sigma);
   return w * std::exp(-sw * sw);
 }
 
 double PostureTracking(const RewardInputs& in, double w) {
   const double s = in.weights.posture_tracking_sigma;
-  const double d0 = in.posture_error[0], d1 = in.posture_error[1];
+  const double d0 = in.tracking.posture_error[0], d1 = in.tracking.posture_error[1];
   return w * std::exp(-(d0 * d0 + d1 * d1) / (s * s));
 }
 
@@ -72,12 +72,12 @@ double ForkTargetLimit(const RewardInputs& in, double w) {
   return w * excess * excess;
 }
 
-double SpeedError(const RewardInputs& in, double w) { return w * std::abs(in.speed_error); }
+double SpeedError(const RewardInputs& in, double w) { return w * std::abs(in.tracking.speed_error); }
 
-double YawRateError(const RewardInputs& in, double w) { return w * std::abs(in.yaw_rate_error); }
+double YawRateError(const RewardInputs& in, double w) { return w * std::abs(in.tracking.yaw_rate_error); }
 
 double PostureError(const RewardInputs& in, double w) {
-  const double d0 = in.posture_error[0], d1 = in.posture_error[1];
+  const double d0 = in.tracking.posture_error[0], d1 = in.tracking.posture_error[1];
   return w * std::sqrt(d0 * d0 + d1 * d1);
 }
 

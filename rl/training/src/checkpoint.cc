@@ -298,11 +298,10 @@ void OnPolicyRunner::ReadNetworks(BinaryReader& p, const std::string& path, bool
   GetStats(p, critic, path, "the checkpoint's critic");
   // --init-from a run without the heading observation into one with it: the heading's
   // inputs start with zero weights, so the networks start as the checkpoint's
-  // (the heading comes right after the paper's observation, the baseline's phase after it)
   constexpr int kHeadingInputs = 2;
-  const int heading = m.num_obs() - kHeadingInputs - (critic_ ? 1 : 0);
   if (networks_only && config_.task.observations.heading &&
       static_cast<int>(actor.mean.size()) + kHeadingInputs == m.num_obs()) {
+    const int heading = static_cast<const LineRideEnv&>(envs_->env(0)).obs_layout().heading;
     InsertInputs(actor, m.actor, heading, kHeadingInputs);
     InsertInputs(critic, m.critic, heading, kHeadingInputs);
   }

@@ -160,7 +160,7 @@ class UmvSim {
  private:
   struct Layout;  // the reference pose's key points, the bodies' sizes, the materials
   void Build();
-  Layout ReferenceLayout(const Layout& materials);  // also sets ref_ and nominal_mass_
+  Layout ReferenceLayout();  // also sets ref_ and nominal_mass_ (not the materials)
   void AddBodies(const Layout& l);                  // bodies, collision, wheels, shapes
   void AddJoints(const Layout& l);
   engine::WorldState PoseState(const InitialState& init) const;

@@ -128,13 +128,6 @@ struct StuntEvent {
   StuntMetrics metrics;       ///< kSucceeded and kFailed
 };
 
-/// Command tracking of one driving-mode step: measured minus commanded.
-struct DrivingTracking {
-  double speed_error = 0.0;     ///< forward speed [m/s]
-  double yaw_rate_error = 0.0;  ///< [rad/s]
-  std::array<double, 2> posture_error{};  ///< upper-body, lower-body [rad]
-};
-
 /// The stunt at curriculum level `level` in [c.height_start, 1]: heights times level
 /// (ScaleStuntHeight), the margin and the key-orientation thresholds widened by
 /// c.margin_start and c.threshold_start at the curriculum's start, linearly back to the

@@ -38,6 +38,13 @@ enum RewardTerm : int {
   kNumRewardTerms,
 };
 
+/// Command tracking of one driving-mode step: measured minus commanded.
+struct DrivingTracking {
+  double speed_error = 0.0;     ///< forward speed [m/s]
+  double yaw_rate_error = 0.0;  ///< [rad/s]
+  std::array<double, 2> posture_error{};  ///< upper-body, lower-body [rad]
+};
+
 /// What the per-second terms of one step read.
 struct RewardInputs {
   const RewardConfig& weights;  ///< the weights and the kernels' widths and thresholds
@@ -46,9 +53,8 @@ struct RewardInputs {
   std::span<const float> action{}, last_action{};  ///< this step's and the last (clipped)
   std::span<const double> targets{};           ///< this step's actuator targets
   bool stunt_mode = false;
-  // driving mode: measured minus commanded, and which commands have kernels of their own
-  double speed_error = 0.0, yaw_rate_error = 0.0;
-  std::array<double, 2> posture_error{};
+  // driving mode: the tracking errors, and which commands have kernels of their own
+  DrivingTracking tracking{};
   bool track_stand = false, backward = false;
 };
 
