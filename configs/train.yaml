@@ -16,6 +16,7 @@ task:
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
       max: 1.5                           # [m/s] forward speed at reset, upper end
+    start_at_command: false              # [-] the robot starts at its first speed command instead of initial_speed (ours)
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
     settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
     trigger_min_speed: 0.5               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)

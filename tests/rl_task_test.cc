@@ -562,6 +562,34 @@ TEST(LineRideEnvTest, BackwardShareSplitsTheSpeedCommandsAtZero) {
   EXPECT_NEAR(forward_sum / (moving - backward), 1.0, 0.1);        // uniform on [0, 2]
 }
 
+// episode.start_at_command (ours): the robot starts at its first speed command, backing up
+// included, instead of a speed from initial_speed
+TEST(LineRideEnvTest, StartAtCommandStartsAtTheFirstSpeedCommand) {
+  TaskConfig c;
+  c.episode.initial_speed = {1.5, 1.5};
+  c.episode.start_at_command = true;
+  c.commands.standing_share = 0.0;
+  c.commands.speed = {-1.0, 2.0};
+  LineRideOptions o;
+  o.randomize = false;
+  o.auto_trigger = false;
+  auto env = MakeEnv(o, c);
+  int backward = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    env->Reset(seed);
+    const auto& b = env->robot().base();
+    const double forward = b.linear_velocity.dot(b.orientation * Vec3::UnitX());
+    EXPECT_NEAR(forward, env->command().speed, 1e-9) << "seed " << seed;
+    if (env->command().speed < 0.0) ++backward;
+  }
+  EXPECT_GT(backward, 2);  // about a third of [-1, 2]
+  c.episode.start_at_command = false;
+  auto plain = MakeEnv(o, c);
+  plain->Reset(1);
+  const auto& b = plain->robot().base();
+  EXPECT_NEAR(b.linear_velocity.dot(b.orientation * Vec3::UnitX()), 1.5, 1e-9);
+}
+
 // commands.backward_yaw_rate (ours): while the speed command backs up, the yaw-rate command
 // is clipped to +-that; forward commands keep the whole range
 TEST(LineRideEnvTest, BackwardYawRateBoundsTheTurnsWhileBackingUp) {

@@ -31,6 +31,8 @@ void EpisodeFields(Fields& f, TaskConfig& c, const std::string& prefix) {
                "a stunt not finished by then fails"});
   AddRange(f, e + "initial_speed", c.episode.initial_speed, -5.0, 5.0, "m/s",
            "forward speed at reset");
+  f.push_back({e + "start_at_command", &c.episode.start_at_command, 0, 0, "-",
+               "the robot starts at its first speed command instead of initial_speed (ours)"});
   f.push_back({e + "fall_roll", &c.episode.fall_roll, 0.1, 3.2, "rad",
                "|roll| beyond this in driving mode is a fall"});
   f.push_back({e + "settle_s", &c.episode.settle_s, 0.0, 60.0, "s",

@@ -151,6 +151,10 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   standing_ = false;
   stunt_requested_ = false;
   if (options_.auto_commands) SampleCommands(true);
+  if (options_.auto_commands && config_.episode.start_at_command) {
+    start.speed = command_.speed;
+    robot_->Reset(start, randomization_);
+  }
   next_switch_ = Sample(rng_, config_.episode.switch_s);
   next_kick_ = Sample(rng_, dr.kick_interval);
   last_action_.fill(0.0f);

@@ -28,6 +28,10 @@ struct EpisodeConfig {
   Range switch_s{2.0, 5.0};         ///< driving time before a stunt is triggered, t_switch [s]
   double stunt_timeout_s = 8.0;     ///< a stunt not finished by then fails [s]
   Range initial_speed{0.0, 1.5};    ///< forward speed at reset [m/s]
+  /// With automatic commands, the robot starts at its first speed command instead of a speed
+  /// from initial_speed: backing up and track-stands are practised from the start, not only
+  /// after a risky change of direction (ours; false = initial_speed).
+  bool start_at_command = false;
   double fall_roll = 1.2;           ///< |roll| beyond this in driving mode is a fall [rad]
   /// A finished stunt counts (and earns rewards.stunt_success) only once the robot has not
   /// fallen for this long after the last waypoint; 0 = at the last waypoint (ours) [s].
