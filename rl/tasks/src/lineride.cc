@@ -137,7 +137,6 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   RobotStart start;
   start.yaw = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
   start.speed = Sample(rng_, config_.episode.initial_speed);
-  robot_->Reset(start, randomization_);
 
   // modes, commands and timers
   time_ = 0.0;
@@ -151,10 +150,9 @@ void LineRideEnv::Reset(std::uint64_t seed) {
   standing_ = false;
   stunt_requested_ = false;
   if (options_.auto_commands) SampleCommands(true);
-  if (options_.auto_commands && config_.episode.start_at_command) {
-    start.speed = command_.speed;
-    robot_->Reset(start, randomization_);
-  }
+  // the robot is placed once its first commands are known (they read nothing of it)
+  if (options_.auto_commands && config_.episode.start_at_command) start.speed = command_.speed;
+  robot_->Reset(start, randomization_);
   next_switch_ = Sample(rng_, config_.episode.switch_s);
   next_kick_ = Sample(rng_, dr.kick_interval);
   last_action_.fill(0.0f);

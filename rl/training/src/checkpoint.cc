@@ -298,7 +298,7 @@ void OnPolicyRunner::ReadNetworks(BinaryReader& p, const std::string& path, bool
   GetStats(p, critic, path, "the checkpoint's critic");
   // --init-from a run without the heading observation into one with it: the heading's
   // inputs start with zero weights, so the networks start as the checkpoint's
-  constexpr int kHeadingInputs = 2;
+  constexpr int kHeadingInputs = ObsLayout::kHeadingSize;
   if (networks_only && config_.task.observations.heading &&
       static_cast<int>(actor.mean.size()) + kHeadingInputs == m.num_obs()) {
     const int heading = static_cast<const LineRideEnv&>(envs_->env(0)).obs_layout().heading;

@@ -37,6 +37,7 @@ struct ObsLayout {
   /// 2, ours, with task.observations.heading: sin and cos of the base's heading in the
   /// trigger frame, 0 and 0 in driving mode; -1 without.
   int heading = -1;
+  static constexpr int kHeadingSize = 2;
   /// 1, the WASABI-style baseline's (LineRides policies never see it): time since the
   /// trigger over the reference's duration, 0 in driving mode, the last number; -1 without.
   int phase = -1;
@@ -62,8 +63,8 @@ struct ObsLayout {
     l.posture_cmd = i, i += posture;
     l.stunt_pos = i, i += 3;
     l.paper_size = i;
-    l.capacity = i + 2 + 1;
-    if (with_heading) l.heading = i, i += 2;
+    l.capacity = i + kHeadingSize + 1;
+    if (with_heading) l.heading = i, i += kHeadingSize;
     if (baseline) l.phase = i++;
     l.size = i;
     return l;
