@@ -153,6 +153,7 @@ ppo:
   max_grad_norm: 1                       # [-] gradient-norm clipping
   clipped_value_loss: true               # [-] clip the value loss
   normalize_advantages: true             # [-] normalize advantages per rollout
+  advantages_by_mode: false              # [-] normalize the driving-mode and the stunt-mode advantages apart (ours)
   normalize_observations: true           # [-] empirical observation normalization
   symmetry_coef: 1                       # [-] symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)
 

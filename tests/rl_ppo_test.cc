@@ -786,6 +786,81 @@ TEST(PpoUpdateTest, FirstMiniBatchSeesTheStoredRollout) {
   EXPECT_GT(mean_a2, 0.1);
 }
 
+// Advantage normalization, pooled and by mode, against the raw GAE advantages of the same
+// rollout (the same seed with normalization off): (A - mean) / sd over every sample, or over
+// the samples of each mode (observation entry 0 at or above 0.5: the second mode); a mode
+// of one sample takes the pooled statistics. The mode entry is set in environments 1 and 3
+// at every step, and in environment 4 at the last step only.
+TEST(PpoUpdateTest, AdvantagesAreNormalizedPooledOrPerMode) {
+  const int n_env = 5, steps = 4;
+  auto rollout = [&](bool normalize, bool by_mode, bool one_stunt_sample) {
+    PpoConfig c = TinyConfig();
+    c.steps_per_env = steps;
+    c.normalize_advantages = normalize;
+    c.advantages_by_mode = by_mode;
+    Ppo ppo(n_env, kObs, kPriv, kAct, c, 23, 1);
+    ppo.SetModeEntry(0);
+    Rng rng(231);
+    std::vector<float> obs(n_env * kObs), priv(n_env * kPriv), actions(n_env * kAct);
+    std::vector<float> rewards(n_env);
+    std::vector<std::uint8_t> dones(n_env, 0), time_outs(n_env, 0);
+    for (int t = 0; t < steps; ++t) {
+      for (float& o : obs) o = static_cast<float>(rng.Normal());
+      for (int n = 0; n < n_env; ++n) {
+        const bool stunt = one_stunt_sample ? n == 4 && t == steps - 1 : n == 1 || n == 3;
+        obs[static_cast<std::size_t>(n * kObs)] = stunt ? 1.0f : 0.0f;
+      }
+      for (float& p : priv) p = static_cast<float>(rng.Normal());
+      ppo.Act(obs, priv, actions);
+      for (int n = 0; n < n_env; ++n)  // the second mode pays ten times more
+        rewards[static_cast<std::size_t>(n)] =
+            static_cast<float>(rng.Normal()) * (obs[static_cast<std::size_t>(n * kObs)] > 0.5f ? 10.0f : 1.0f);
+      ppo.ProcessEnvStep(rewards, dones, time_outs);
+    }
+    ppo.ComputeReturns(obs, priv);
+    std::vector<float> a = ppo.rollout().advantages;
+    std::vector<std::uint8_t> modes = ppo.rollout().modes;
+    a.resize(n_env * steps), modes.resize(n_env * steps);
+    return std::make_pair(a, modes);
+  };
+  // mean and sample sd of the raw advantages where `in` holds
+  auto stats = [](const std::vector<float>& a, const std::vector<std::uint8_t>& m, int mode) {
+    double s = 0.0, n = 0.0, q = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (mode < 0 || m[k] == mode) s += a[k], n += 1.0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (mode < 0 || m[k] == mode) q += (a[k] - s / n) * (a[k] - s / n);
+    return std::make_pair(s / n, std::sqrt(q / (n - 1.0)));
+  };
+  for (const bool one : {false, true}) {
+    SCOPED_TRACE(one ? "one second-mode sample" : "two environments in the second mode");
+    const auto [raw, modes] = rollout(false, false, one);
+    int second = 0;
+    for (std::size_t k = 0; k < modes.size(); ++k) {
+      const std::size_t n = k % n_env, t = k / n_env;
+      const bool stunt = one ? n == 4 && t == steps - 1 : n == 1 || n == 3;
+      EXPECT_EQ(modes[k], stunt ? 1 : 0) << "sample " << k;
+      second += modes[k];
+    }
+    EXPECT_EQ(second, one ? 1 : 2 * steps);
+    const auto pooled = stats(raw, modes, -1);
+    const auto [pooled_a, m1] = rollout(true, false, one);
+    const auto [by_mode_a, m2] = rollout(true, true, one);
+    for (std::size_t k = 0; k < raw.size(); ++k) {
+      EXPECT_NEAR(pooled_a[k], (raw[k] - pooled.first) / pooled.second, 1e-5) << "sample " << k;
+      const auto own = one && modes[k] == 1 ? pooled : stats(raw, modes, modes[k]);
+      EXPECT_NEAR(by_mode_a[k], (raw[k] - own.first) / own.second, 1e-5) << "sample " << k;
+    }
+    // pooled, the second mode's tenfold rewards shrink the first mode's advantages; by mode,
+    // they keep a standard deviation of 1
+    if (!one) {
+      EXPECT_LT(stats(pooled_a, modes, 0).second, 0.5);
+      EXPECT_NEAR(stats(by_mode_a, modes, 0).second, 1.0, 1e-5);
+    }
+  }
+  EXPECT_THROW(Ppo(n_env, kObs, kPriv, kAct, TinyConfig(), 1, 1).SetModeEntry(kObs), std::invalid_argument);
+}
+
 // One rollout of `steps` steps with zero rewards and no episode ends.
 void ZeroRewardRollout(Ppo& ppo, const std::vector<float>& obs, const std::vector<float>& priv,
                        std::vector<float>& actions, int n_env, int steps) {

@@ -61,6 +61,7 @@ common::Fields PpoFields(PpoConfig& c, const std::string& p) {
   f.push_back({p + "max_grad_norm", &c.max_grad_norm, 1e-6, 1e6, "-", "gradient-norm clipping"});
   f.push_back({p + "clipped_value_loss", &c.clipped_value_loss, 0, 0, "-", "clip the value loss"});
   f.push_back({p + "normalize_advantages", &c.normalize_advantages, 0, 0, "-", "normalize advantages per rollout"});
+  f.push_back({p + "advantages_by_mode", &c.advantages_by_mode, 0, 0, "-", "normalize the driving-mode and the stunt-mode advantages apart (ours)"});
   f.push_back({p + "normalize_observations", &c.normalize_observations, 0, 0, "-", "empirical observation normalization"});
   f.push_back({p + "symmetry_coef", &c.symmetry_coef, 0.0, 1e3, "-", "symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)"});
   return f;
@@ -168,6 +169,13 @@ void Ppo::SetSymmetry(const MirrorSymmetry& symmetry) {
   symmetry_ = symmetry;
 }
 
+void Ppo::SetModeEntry(int obs_index) {
+  if (obs_index < -1 || obs_index >= model_.num_obs())
+    throw std::invalid_argument("Ppo::SetModeEntry: entry " + std::to_string(obs_index) +
+                                " is not in the observation");
+  mode_entry_ = obs_index;
+}
+
 void Ppo::NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm,
                         MatF& out) const {
   out = RowMajorMap(rows.data(), width, static_cast<Eigen::Index>(rows.size()) / width);
@@ -234,6 +242,9 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
   std::copy_n(mean.data(), mean.size(), rollout_.means.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
   std::copy_n(logp.data(), N, rollout_.log_probs.begin() + static_cast<std::ptrdiff_t>(s));
   std::copy_n(value.data(), N, rollout_.values.begin() + static_cast<std::ptrdiff_t>(s));
+  for (int n = 0; n < N; ++n)
+    rollout_.modes[s + static_cast<std::size_t>(n)] =
+        mode_entry_ >= 0 && obs[static_cast<std::size_t>(n * no + mode_entry_)] >= 0.5f;
   std::copy_n(a.data(), a.size(), actions.begin());
 }
 
@@ -264,18 +275,36 @@ void Ppo::ComputeReturns(std::span<const float> obs, std::span<const float> priv
              std::span<const float>(last.data(), static_cast<std::size_t>(N)), config_.gamma,
              config_.lambda, std::span<float>(rollout_.advantages).first(used),
              std::span<float>(rollout_.returns).first(used));
-  if (config_.normalize_advantages && used > 1) {
-    // over every rank's rollout when data-parallel
-    double sums[2] = {0.0, static_cast<double>(used)};
-    for (std::size_t k = 0; k < used; ++k) sums[0] += rollout_.advantages[k];
-    if (comm_) comm_->Sum(sums);
-    const double mean = sums[0] / sums[1];
-    double sq = 0.0;
-    for (std::size_t k = 0; k < used; ++k) sq += (rollout_.advantages[k] - mean) * (rollout_.advantages[k] - mean);
-    if (comm_) comm_->Sum(std::span<double>(&sq, 1));
-    const double std_dev = std::sqrt(sq / (sums[1] - 1.0)) + 1e-8;
-    for (std::size_t k = 0; k < used; ++k)
-      rollout_.advantages[k] = static_cast<float>((rollout_.advantages[k] - mean) / std_dev);
+  if (config_.normalize_advantages && used > 1) NormalizeAdvantages(used);
+}
+
+// To mean 0 and standard deviation 1 over the rollout (every rank's when data-parallel), or
+// per mode with advantages_by_mode; a mode with fewer than two samples takes the pooled
+// statistics.
+void Ppo::NormalizeAdvantages(std::size_t used) {
+  const bool by_mode = config_.advantages_by_mode && mode_entry_ >= 0;
+  auto group = [&](std::size_t k) { return by_mode ? rollout_.modes[k] : 0; };
+  double sums[6] = {};  // per mode, then pooled: sum, count
+  for (std::size_t k = 0; k < used; ++k) {
+    sums[2 * group(k)] += rollout_.advantages[k];
+    sums[2 * group(k) + 1] += 1.0;
+  }
+  sums[4] = sums[0] + sums[2], sums[5] = sums[1] + sums[3];
+  if (comm_) comm_->Sum(sums);
+  auto pick = [&](int g) { return sums[2 * g + 1] > 1.0 ? g : 2; };
+  const double mean[3] = {sums[0] / std::max(sums[1], 1.0), sums[2] / std::max(sums[3], 1.0),
+                          sums[4] / sums[5]};
+  double sq[3] = {};
+  for (std::size_t k = 0; k < used; ++k) {
+    const int g = group(k);
+    sq[g] += (rollout_.advantages[k] - mean[g]) * (rollout_.advantages[k] - mean[g]);
+    sq[2] += (rollout_.advantages[k] - mean[2]) * (rollout_.advantages[k] - mean[2]);
+  }
+  if (comm_) comm_->Sum(sq);
+  for (std::size_t k = 0; k < used; ++k) {
+    const int g = pick(group(k));
+    const double std_dev = std::sqrt(sq[g] / (sums[2 * g + 1] - 1.0)) + 1e-8;
+    rollout_.advantages[k] = static_cast<float>((rollout_.advantages[k] - mean[g]) / std_dev);
   }
 }
 

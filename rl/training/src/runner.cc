@@ -119,6 +119,12 @@ OnPolicyRunner::OnPolicyRunner(const TrainConfig& config, const std::string& stu
       throw common::ConfigError("ppo.symmetry_coef: this task has no mirror symmetry; set it to 0");
     ppo_->SetSymmetry(*mirror);
   }
+  if (config_.ppo.advantages_by_mode) {
+    const int mode = envs_->env(0).ModeEntry();
+    if (mode < 0)
+      throw common::ConfigError("ppo.advantages_by_mode: this task has one mode; set it to false");
+    ppo_->SetModeEntry(mode);
+  }
   actions_.assign(static_cast<std::size_t>(r.num_envs * envs_->num_actions()), 0.0f);
   envs_->SetDifficulty(curriculum_.level());
   if (IsBaseline(config_.task)) {

@@ -82,6 +82,9 @@ class Env {
   virtual void SetStuntsEnabled(bool /*on*/) {}
   /// The task's mirror symmetry, if it has one (PPO's symmetry loss, ppo.symmetry_coef).
   virtual std::optional<MirrorSymmetry> Mirror() const { return std::nullopt; }
+  /// The observation entry that is 1 in the task's second mode and 0 in its first, if it has
+  /// two (PPO's advantages by mode, ppo.advantages_by_mode); -1: one mode.
+  virtual int ModeEntry() const { return -1; }
 
   /// The whole environment state, for checkpoints (LoadState reproduces the future).
   virtual void SaveState(BinaryWriter& out) const = 0;

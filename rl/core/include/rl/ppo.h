@@ -57,6 +57,10 @@ struct PpoConfig {
   double max_grad_norm = 1.0;
   bool clipped_value_loss = true;
   bool normalize_advantages = true;
+  /// With normalize_advantages, normalize the samples of each mode apart (ours; Ppo::SetModeEntry
+  /// says which observation entry is the mode): the stunt's sparse, large rewards then no
+  /// longer shrink the driving samples' share of the gradient.
+  bool advantages_by_mode = false;
   bool normalize_observations = true;
   /// Weight of the symmetry loss (ours): mean |mu(mirror(s)) - mirror(mu(s))|^2 over the
   /// samples where the task is symmetric (SetSymmetry); 0 = off [-].
@@ -161,6 +165,9 @@ class Ppo {
   void SetDistributed(const Communicator& comm, int first_env, std::uint64_t seed);
   /// The task's mirror symmetry, for the symmetry loss (used when config.symmetry_coef > 0).
   void SetSymmetry(const MirrorSymmetry& symmetry);
+  /// The observation entry that is 1 in the task's second mode and 0 in its first (LineRides:
+  /// the stunt flag), for config.advantages_by_mode; -1 (the default): one mode.
+  void SetModeEntry(int obs_index);
 
   /// Samples actions for the current observations ((num_envs x num_obs) row-major as the
   /// VecEnv gives them) and stores them in the rollout; writes (num_envs x num_actions).
@@ -192,6 +199,7 @@ class Ppo {
 
  private:
   void NormalizeInto(std::span<const float> rows, int width, const Normalizer& norm, MatF& out) const;
+  void NormalizeAdvantages(std::size_t used);
 
   PpoConfig config_;
   LrSchedule schedule_;
@@ -209,6 +217,7 @@ class Ppo {
   const Communicator* comm_ = nullptr;
   std::vector<Rng> env_rngs_;  // per environment action noise
   std::optional<MirrorSymmetry> symmetry_;
+  int mode_entry_ = -1;
 };
 
 }  // namespace rl

@@ -25,6 +25,7 @@ struct RolloutStorage {
     values.resize(cap);
     rewards.resize(cap);
     dones.resize(cap);
+    modes.resize(cap);
     advantages.resize(cap);
     returns.resize(cap);
   }
@@ -33,6 +34,7 @@ struct RolloutStorage {
   std::vector<float> obs, critic_obs, actions, means, log_probs, values;
   std::vector<float> rewards;       ///< with time-outs bootstrapped
   std::vector<std::uint8_t> dones;
+  std::vector<std::uint8_t> modes;  ///< 1 where the sample's mode entry is set (Ppo::SetModeEntry)
   std::vector<float> advantages, returns;
   VecF log_std;  ///< the action std during this rollout
 };

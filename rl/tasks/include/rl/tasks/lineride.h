@@ -179,6 +179,8 @@ class LineRideEnv final : public Env {
   void SetStuntsEnabled(bool on) override { options_.auto_trigger = on; }
   /// The left-right mirror of the driving mode (LineRidesMirror), gated by the mode flag.
   std::optional<MirrorSymmetry> Mirror() const override;
+  /// The mode flag: 0 driving, 1 stunt.
+  int ModeEntry() const override { return layout_.mode; }
 
   /// Starts the stunt now (deployment). False, and nothing changes, in stunt mode.
   bool TriggerStunt();
