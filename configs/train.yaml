@@ -16,7 +16,7 @@ task:
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
       max: 1.5                           # [m/s] forward speed at reset, upper end
-    start_at_command: false              # [-] the robot starts at its first speed command instead of initial_speed (ours)
+    start_at_command: true               # [-] the robot starts at its first speed command instead of initial_speed (ours)
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
     settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
     trigger_min_speed: 0.5               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
@@ -153,7 +153,7 @@ ppo:
   max_grad_norm: 1                       # [-] gradient-norm clipping
   clipped_value_loss: true               # [-] clip the value loss
   normalize_advantages: true             # [-] normalize advantages per rollout
-  advantages_by_mode: false              # [-] normalize the driving-mode and the stunt-mode advantages apart (ours)
+  advantages_by_mode: true               # [-] normalize the driving-mode and the stunt-mode advantages apart (ours)
   normalize_observations: true           # [-] empirical observation normalization
   symmetry_coef: 1                       # [-] symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)
 

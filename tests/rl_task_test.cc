@@ -1525,6 +1525,7 @@ TEST(TaskConfigTest, ShippedFileIsTheDefaultsAndBadInputIsNamed) {
   recipe.randomization.noise_free_share = 0.5;
   recipe.rewards.track_stand_speed_sigma = 0.5;
   recipe.curriculum.demote_below = 0.3;
+  recipe.episode.start_at_command = true;
   EXPECT_EQ(FormatTaskConfig(LoadTrainConfig("configs/train.yaml").task), FormatTaskConfig(recipe));
   auto error = [](const std::string& yaml) {
     try {

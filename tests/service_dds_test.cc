@@ -192,8 +192,8 @@ TEST_F(ServiceTest, MiniHopThroughUmvClientSucceedsOnce) {
 
 // The robot obeys its driving commands over DDS: `umv client` measures, for each drive line,
 // the speed and yaw rate in the states after its first second, and they must follow each
-// command within the driving floors (0.25 m/s, 0.3 rad/s): riding, standing, and turning left
-// and right alike; backing up within a looser guard (below).
+// command within the driving floors (0.25 m/s, 0.3 rad/s): riding, standing, backing up, and
+// turning left and right alike.
 TEST_F(ServiceTest, DrivingCommandsAreFollowedWithinTheFloors) {
   Start(10.0);
   const umv_test::UmvRun r = RunScript(
@@ -209,17 +209,8 @@ TEST_F(ServiceTest, DrivingCommandsAreFollowedWithinTheFloors) {
   for (const nlohmann::json& leg : legs) {
     SCOPED_TRACE(leg.dump());
     EXPECT_GT(leg["states"].get<int>(), 20);
-    EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.3);
-    if (leg["speed_cmd"].get<double>() < 0.0) {
-      // the shipped MiniHop backs up at half the commanded speed or less (-0.08 to -0.30 m/s
-      // for -0.5 in six runs, depending on how the leg starts; docs/training.md, "Driving
-      // commands"): a regression guard until the floor is met. Standing still would fail it,
-      // and so would rolling forward, as the MiniHop before did (+0.33 m/s).
-      EXPECT_LT(leg["speed_mean"].get<double>(), 0.0);
-      EXPECT_LT(leg["speed_error"].get<double>(), 0.5);
-      continue;
-    }
     EXPECT_LT(leg["speed_error"].get<double>(), 0.25);
+    EXPECT_LT(leg["yaw_rate_error"].get<double>(), 0.3);
   }
   // left and right alike: the two turns' yaw rates within 20% of each other
   const double left = legs[3]["yaw_rate_mean"].get<double>(), right = legs[4]["yaw_rate_mean"].get<double>();

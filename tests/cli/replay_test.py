@@ -50,7 +50,7 @@ def main():
         sys.exit("FAIL: chromium is not installed (scripts/setup.sh installs it)")
     with tempfile.TemporaryDirectory() as tmp:
         rec = os.path.join(tmp, "minihop.jsonl")
-        run("eval", "--policy", "policies/minihop/policy.bin", "--episodes", "1", "--seed", "77",
+        run("eval", "--policy", "policies/minihop/policy.bin", "--episodes", "1", "--seed", "78",
             "--threads", "1", "--record", rec)
         lines = [json.loads(l) for l in open(rec)]
         assert lines[0]["type"] == "header" and lines[0]["version"] == 1, lines[0]
