@@ -16,6 +16,7 @@ task:
     initial_speed:
       min: 0                             # [m/s] forward speed at reset, lower end
       max: 1.5                           # [m/s] forward speed at reset, upper end
+    start_at_command: true               # [-] the robot starts at its first speed command instead of initial_speed (ours)
     fall_roll: 1.2                       # [rad] |roll| beyond this in driving mode is a fall
     settle_s: 0                          # [s] a finished stunt counts once the robot has not fallen this long after it (ours)
     trigger_min_speed: 0.5               # [m/s] a stunt is triggered only while the speed command and the forward speed are at least this (ours; -10 = any time)
@@ -45,32 +46,35 @@ task:
       min: 3                             # [s] posture command resampling interval, lower end
       max: 10                            # [s] posture command resampling interval, upper end
     standing_share: 0.15                 # [-] share of speed commands that ask for a track-stand (speed and yaw rate 0; ours)
+    backward_share: 0                    # [-] share of the other speed commands that back up, from speed.min to 0 (ours; 0 = the whole range at once)
+    backward_yaw_rate: 0                 # [rad/s] largest |yaw-rate command| while the speed command backs up (ours; 0 = the yaw_rate range)
   rewards:
     line: 10                             # [1/m] guideline tracking: -(change of distance to the goal)
     key_orientation: 5                   # [-] position-based key orientation: exp(-theta) on reaching its waypoint
     sequence_orientation: 1              # [1/rad] sequence-based key orientation: -(change of theta)
     stunt_success: 10                    # [-] once per finished stunt
     speed_tracking: 10                   # [1/s] exp(-|v - v_cmd|^2 / sigma^2)
-    speed_tracking_sigma: 1              # [m/s] that sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
-    track_stand_speed_sigma: 0.5         # [m/s] that sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
-    speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
     yaw_rate_tracking: 10                # [1/s] exp(-|w - w_cmd|^2 / sigma^2)
-    yaw_rate_tracking_sigma: 1           # [rad/s] that sigma: 1 is the paper's kernel (ours)
-    track_stand_yaw_rate_sigma: 0        # [rad/s] that sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)
-    yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
     posture_tracking: 3                  # [1/s] exp(-|rho - rho_cmd|^2 / sigma^2)
-    posture_tracking_sigma: 1            # [rad] that sigma: 1 is the paper's kernel (ours)
-    posture_error: 0                     # [1/(rad s)] times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)
     action_smoothness: -1e-04            # [1/s] |a_t - a_(t-1)|^2
     fork_velocity: -0.001                # [s/rad^2] fork rate squared
     contact_force: -1e-06                # [1/(N^2 s)] max(F - threshold, 0)^2
-    contact_force_threshold: 350         # [N] contact force penalty starts here
     joint_limits: -1                     # [1/s] per joint outside its limits
     speed_limit: -3                      # [s/m^2] max(v - threshold, 0)^2
-    speed_limit_threshold: 2             # [m/s] speed penalty starts here
-    stunt_speed_limit_threshold: 100     # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
     termination: -20                     # [-] once on a failure termination
     fork_target_limit: 0                 # [1/(rad^2 s)] fork target beyond the fork's stops, squared excess
+    speed_error: 0                       # [1/m] times |v - v_cmd| in driving mode: a pull toward the speed command at any distance (ours; 0 = off)
+    yaw_rate_error: 0                    # [s/rad] times |w - w_cmd| in driving mode: a pull toward the yaw-rate command at any distance (ours; 0 = off)
+    posture_error: 0                     # [1/(rad s)] times |rho - rho_cmd| in driving mode: a pull toward the posture command at any distance (ours; 0 = off)
+    speed_tracking_sigma: 1              # [m/s] speed_tracking's sigma: 1 is the paper's kernel; lower pays less for standing when told to back up (ours)
+    track_stand_speed_sigma: 0.5         # [m/s] speed_tracking's sigma while the command is a track-stand (speed and yaw rate 0); 0 = speed_tracking_sigma (ours)
+    backward_speed_sigma: 0              # [m/s] speed_tracking's sigma while the speed command is backward (below 0); 0 = speed_tracking_sigma (ours)
+    yaw_rate_tracking_sigma: 1           # [rad/s] yaw_rate_tracking's sigma: 1 is the paper's kernel (ours)
+    track_stand_yaw_rate_sigma: 0        # [rad/s] yaw_rate_tracking's sigma while the command is a track-stand; 0 = yaw_rate_tracking_sigma (ours)
+    posture_tracking_sigma: 1            # [rad] posture_tracking's sigma: 1 is the paper's kernel (ours)
+    contact_force_threshold: 350         # [N] contact force penalty starts here
+    speed_limit_threshold: 2             # [m/s] speed penalty starts here
+    stunt_speed_limit_threshold: 100     # [m/s] in stunt mode the penalty starts at the lower threshold (ours)
   randomization:
     mass:
       enabled: true                      # [-] added mass ratio: randomize
@@ -120,6 +124,7 @@ task:
     height_step: 0.1                     # [-] height scale added at each promotion
     promote_at: 0.8                      # [-] success rate over a window that promotes
     demote_below: 0.3                    # [-] success rate over a window below which the level steps back (ours; 0 = never)
+    height_min: 0                        # [-] lowest level a demotion reaches, below height_start if set (ours; 0 = height_start)
     window: 200                          # [-] triggered stunts per window
     eval_episodes: 0                     # [-] 0: promote on training success; N: on N evaluation episodes (the mean action, ours)
     eval_every: 50                       # [-] iterations between those evaluations
@@ -148,6 +153,7 @@ ppo:
   max_grad_norm: 1                       # [-] gradient-norm clipping
   clipped_value_loss: true               # [-] clip the value loss
   normalize_advantages: true             # [-] normalize advantages per rollout
+  advantages_by_mode: true               # [-] normalize the driving-mode and the stunt-mode advantages apart (ours)
   normalize_observations: true           # [-] empirical observation normalization
   symmetry_coef: 1                       # [-] symmetry loss weight: the mirrored driving observation gives the mirrored action (ours; 0 = off)
 
