@@ -823,7 +823,7 @@ TEST(PpoUpdateTest, AdvantagesAreNormalizedPooledOrPerMode) {
     a.resize(n_env * steps), modes.resize(n_env * steps);
     return std::make_pair(a, modes);
   };
-  // mean and sample sd of the raw advantages where `in` holds
+  // mean and sample standard deviation of the advantages of one mode (-1: of all)
   auto stats = [](const std::vector<float>& a, const std::vector<std::uint8_t>& m, int mode) {
     double s = 0.0, n = 0.0, q = 0.0;
     for (std::size_t k = 0; k < a.size(); ++k)
