@@ -3,6 +3,7 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <mutex>
 #include <numeric>
@@ -242,9 +243,10 @@ void Ppo::Act(std::span<const float> obs, std::span<const float> privileged,
   std::copy_n(mean.data(), mean.size(), rollout_.means.begin() + static_cast<std::ptrdiff_t>(s * static_cast<std::size_t>(na)));
   std::copy_n(logp.data(), N, rollout_.log_probs.begin() + static_cast<std::ptrdiff_t>(s));
   std::copy_n(value.data(), N, rollout_.values.begin() + static_cast<std::ptrdiff_t>(s));
-  for (int n = 0; n < N; ++n)
-    rollout_.modes[s + static_cast<std::size_t>(n)] =
-        mode_entry_ >= 0 && obs[static_cast<std::size_t>(n * no + mode_entry_)] >= 0.5f;
+  if (mode_entry_ >= 0)  // (the rollout's modes stay 0 otherwise)
+    for (int n = 0; n < N; ++n)
+      rollout_.modes[s + static_cast<std::size_t>(n)] =
+          obs[static_cast<std::size_t>(n * no + mode_entry_)] >= 0.5f;
   std::copy_n(a.data(), a.size(), actions.begin());
 }
 
@@ -282,29 +284,38 @@ void Ppo::ComputeReturns(std::span<const float> obs, std::span<const float> priv
 // per mode with advantages_by_mode; a mode with fewer than two samples takes the pooled
 // statistics.
 void Ppo::NormalizeAdvantages(std::size_t used) {
-  const bool by_mode = config_.advantages_by_mode && mode_entry_ >= 0;
-  auto group = [&](std::size_t k) { return by_mode ? rollout_.modes[k] : 0; };
-  double sums[6] = {};  // per mode, then pooled: sum, count
-  for (std::size_t k = 0; k < used; ++k) {
-    sums[2 * group(k)] += rollout_.advantages[k];
-    sums[2 * group(k) + 1] += 1.0;
+  std::vector<float>& adv = rollout_.advantages;
+  struct Moments {
+    double mean, std_dev, count;
+  };
+  // of the samples whose mode is `mode` (-1: all), over every rank
+  auto moments = [&](int mode) {
+    auto in = [&](std::size_t k) { return mode < 0 || rollout_.modes[k] == mode; };
+    double sums[2] = {0.0, 0.0};
+    for (std::size_t k = 0; k < used; ++k)
+      if (in(k)) sums[0] += adv[k], sums[1] += 1.0;
+    if (comm_) comm_->Sum(sums);
+    const double mean = sums[0] / sums[1];
+    double sq = 0.0;
+    for (std::size_t k = 0; k < used; ++k)
+      if (in(k)) sq += (adv[k] - mean) * (adv[k] - mean);
+    if (comm_) comm_->Sum(std::span<double>(&sq, 1));
+    return Moments{mean, std::sqrt(sq / (sums[1] - 1.0)) + 1e-8, sums[1]};
+  };
+  std::array<Moments, 2> m{};
+  if (config_.advantages_by_mode && mode_entry_ >= 0) {
+    m = {moments(0), moments(1)};
+    if (m[0].count < 2.0 || m[1].count < 2.0) {
+      const Moments pooled = moments(-1);
+      for (Moments& g : m)
+        if (g.count < 2.0) g = pooled;
+    }
+  } else {
+    m[0] = m[1] = moments(-1);
   }
-  sums[4] = sums[0] + sums[2], sums[5] = sums[1] + sums[3];
-  if (comm_) comm_->Sum(sums);
-  auto pick = [&](int g) { return sums[2 * g + 1] > 1.0 ? g : 2; };
-  const double mean[3] = {sums[0] / std::max(sums[1], 1.0), sums[2] / std::max(sums[3], 1.0),
-                          sums[4] / sums[5]};
-  double sq[3] = {};
   for (std::size_t k = 0; k < used; ++k) {
-    const int g = group(k);
-    sq[g] += (rollout_.advantages[k] - mean[g]) * (rollout_.advantages[k] - mean[g]);
-    sq[2] += (rollout_.advantages[k] - mean[2]) * (rollout_.advantages[k] - mean[2]);
-  }
-  if (comm_) comm_->Sum(sq);
-  for (std::size_t k = 0; k < used; ++k) {
-    const int g = pick(group(k));
-    const double std_dev = std::sqrt(sq[g] / (sums[2 * g + 1] - 1.0)) + 1e-8;
-    rollout_.advantages[k] = static_cast<float>((rollout_.advantages[k] - mean[g]) / std_dev);
+    const Moments& g = m[rollout_.modes[k]];
+    adv[k] = static_cast<float>((adv[k] - g.mean) / g.std_dev);
   }
 }
 
